@@ -1,0 +1,1 @@
+"""PDDL input and output: s-expressions, domains, problems."""

@@ -1,0 +1,21 @@
+"""Timed plans: data types and the PDDL2.1 timed-plan text format."""
+
+from cpfleet.plan.timed_plan import (
+    TimedAction,
+    TimedPlan,
+    format_decimal,
+    parse_plan,
+    read_plan,
+    to_fraction,
+    write_plan,
+)
+
+__all__ = [
+    "TimedAction",
+    "TimedPlan",
+    "format_decimal",
+    "parse_plan",
+    "read_plan",
+    "to_fraction",
+    "write_plan",
+]

@@ -1,0 +1,303 @@
+"""Timed plans in the PDDL2.1 format that temporal planners print and VAL reads.
+
+A line of a timed plan reads::
+
+    0.000: (rexrov_navigate rexrov1 wp1 wp21) [121.212]
+
+Times and durations are kept exact as :class:`fractions.Fraction`, read from
+their decimal text, so a plan written and read back is the same plan.  The
+reader tolerates blank lines, ``;`` comments (including the ``; cost`` lines
+planners emit), ``start:``/``time:`` prefixes, and actions without a duration
+(read as duration 0, for instantaneous actions).
+"""
+
+from __future__ import annotations
+
+import re
+from collections import defaultdict
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Union
+
+from cpfleet.exceptions import PlanFormatError
+
+__all__ = [
+    "Number",
+    "TimedAction",
+    "TimedPlan",
+    "format_decimal",
+    "parse_plan",
+    "read_plan",
+    "to_fraction",
+    "write_plan",
+]
+
+Number = Union[int, float, str, Fraction]
+
+#: Most decimals the writer prints; values needing more must be rounded first.
+MAX_DECIMALS = 9
+
+
+def to_fraction(value: Number) -> Fraction:
+    """Exact conversion: strings and floats go through their shortest decimal text."""
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, bool):
+        raise TypeError("a boolean is not a time")
+    if isinstance(value, int):
+        return Fraction(value)
+    if isinstance(value, float):
+        return Fraction(repr(value))
+    return Fraction(value.strip())
+
+
+def format_decimal(value: Fraction, decimals: int | None = None) -> str:
+    """Decimal text of ``value``.
+
+    With ``decimals`` the value is printed with exactly that many decimals and
+    must be exactly representable with them; without, the shortest exact text
+    (at least three decimals, at most :data:`MAX_DECIMALS`).
+
+    Raises
+    ------
+    ValueError
+        When the value has no exact decimal text with the allowed digits; round
+        the plan first (:meth:`TimedPlan.rounded`).
+    """
+    sign = "-" if value < 0 else ""
+    v = abs(value)
+    digits = decimals if decimals is not None else None
+    if digits is None:
+        for d in range(3, MAX_DECIMALS + 1):
+            if (v * 10**d).denominator == 1:
+                digits = d
+                break
+        else:
+            raise ValueError(f"{value} has no exact decimal text with <= {MAX_DECIMALS} decimals")
+    scaled = v * 10**digits
+    if scaled.denominator != 1:
+        raise ValueError(f"{value} has no exact decimal text with {digits} decimals")
+    n = scaled.numerator
+    whole, frac = divmod(n, 10**digits)
+    if digits == 0:
+        return f"{sign}{whole}"
+    return f"{sign}{whole}.{frac:0{digits}d}"
+
+
+def _round(value: Fraction, decimals: int) -> Fraction:
+    q = Fraction(1, 10**decimals)
+    return round(value / q) * q
+
+
+@dataclass(frozen=True, slots=True)
+class TimedAction:
+    """One action of a timed plan.
+
+    Parameters
+    ----------
+    start
+        Start time in seconds (exact).
+    name
+        Action name, lower case (``rexrov_navigate``).
+    args
+        Object arguments, lower case.
+    duration
+        Duration in seconds (exact); 0 for an instantaneous action.
+    line
+        Line of the plan file the action was read from, when read from one.
+    """
+
+    start: Fraction
+    name: str
+    args: tuple[str, ...]
+    duration: Fraction
+    line: int | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", to_fraction(self.start))
+        object.__setattr__(self, "duration", to_fraction(self.duration))
+        object.__setattr__(self, "name", self.name.lower())
+        object.__setattr__(self, "args", tuple(a.lower() for a in self.args))
+        if self.start < 0:
+            raise ValueError(f"action {self.signature}: start must be >= 0, got {self.start}")
+        if self.duration < 0:
+            raise ValueError(f"action {self.signature}: duration must be >= 0, got {self.duration}")
+
+    @property
+    def end(self) -> Fraction:
+        return self.start + self.duration
+
+    @property
+    def signature(self) -> str:
+        """``(name arg1 arg2 ...)``."""
+        return "(" + " ".join((self.name, *self.args)) + ")"
+
+    def format(self, decimals: int | None = None) -> str:
+        """The plan line ``start: (name args) [duration]``."""
+        return (
+            f"{format_decimal(self.start, decimals)}: {self.signature} "
+            f"[{format_decimal(self.duration, decimals)}]"
+        )
+
+    def __str__(self) -> str:
+        try:
+            return self.format()
+        except ValueError:
+            return f"{float(self.start):.3f}: {self.signature} [{float(self.duration):.3f}]"
+
+
+@dataclass(frozen=True)
+class TimedPlan:
+    """A timed plan: actions sorted by start time (stable for equal starts)."""
+
+    actions: tuple[TimedAction, ...] = ()
+
+    def __post_init__(self) -> None:
+        acts = tuple(sorted(self.actions, key=lambda a: a.start))
+        object.__setattr__(self, "actions", acts)
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    def __iter__(self) -> Iterator[TimedAction]:
+        return iter(self.actions)
+
+    def __getitem__(self, i: int) -> TimedAction:
+        return self.actions[i]
+
+    @property
+    def makespan(self) -> Fraction:
+        """Latest end time (0 for an empty plan)."""
+        return max((a.end for a in self.actions), default=Fraction(0))
+
+    def timeline(self, vehicles: Iterable[str] | None = None) -> dict[str, list[TimedAction]]:
+        """Actions per vehicle, in start order.
+
+        An action belongs to every vehicle among its arguments; ``vehicles``
+        names the vehicles (default: the first argument of every action, which
+        is the acting vehicle in the oil-platform domain, plus the ASV named by
+        ``rexrov_refuelling``).
+        """
+        names = set(vehicles) if vehicles is not None else None
+        result: dict[str, list[TimedAction]] = defaultdict(list)
+        for a in self.actions:
+            if names is None:
+                owners = [a.args[0]] if a.args else []
+                if a.name == "rexrov_refuelling" and len(a.args) >= 2:
+                    owners = [a.args[0], a.args[1]]
+            else:
+                owners = [x for x in a.args if x in names]
+            for o in dict.fromkeys(owners):
+                result[o].append(a)
+        return dict(result)
+
+    def total_distance(self, distance: object) -> Fraction:
+        """Total distance of navigation and refuelling moves plus circle explorations.
+
+        ``distance`` is a callable ``(a, b) -> float`` (e.g. :meth:`Mission.distance`)
+        or a :class:`~cpfleet.mission.Mission`; ``rexrov_explore_ob`` adds the
+        mission's circle perimeter when a mission is given.
+        """
+        from cpfleet.mission import Mission
+
+        perimeter = Fraction(0)
+        if isinstance(distance, Mission):
+            perimeter = to_fraction(distance.constants.circle_perimeter)
+            dist = distance.distance
+        else:
+            dist = distance  # type: ignore[assignment]
+        total = Fraction(0)
+        for a in self.actions:
+            if a.name in ("rexrov_navigate", "asv_wamv_navigate") and len(a.args) == 3:
+                total += to_fraction(dist(a.args[1], a.args[2]))  # type: ignore[operator]
+            elif a.name == "rexrov_refuelling" and len(a.args) == 4:
+                total += to_fraction(dist(a.args[2], a.args[3]))  # type: ignore[operator]
+            elif a.name == "rexrov_explore_ob":
+                total += perimeter
+        return total
+
+    def rounded(self, decimals: int = 3) -> TimedPlan:
+        """The plan with starts and durations rounded to ``decimals`` decimals."""
+        return TimedPlan(
+            tuple(
+                TimedAction(
+                    _round(a.start, decimals), a.name, a.args, _round(a.duration, decimals)
+                )
+                for a in self.actions
+            )
+        )
+
+    def to_text(self, decimals: int | None = None, header: Sequence[str] = ()) -> str:
+        """The plan as PDDL2.1 timed-plan text (``header`` lines become ``;`` comments)."""
+        lines = [f"; {h}" for h in header]
+        lines.extend(a.format(decimals) for a in self.actions)
+        return "\n".join(lines) + "\n"
+
+    def write(self, path: str | Path, decimals: int | None = None, header: Sequence[str] = ()) -> None:
+        """Write the plan to ``path`` (see :meth:`to_text`)."""
+        Path(path).write_text(self.to_text(decimals, header), encoding="utf-8")
+
+
+_LINE_RE = re.compile(
+    r"""^\s*
+    (?:(?:start|time)\s*:?\s*)?          # optional 'start:' / 'time:' prefix
+    (?P<start>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)
+    \s*:\s*
+    \((?P<body>[^()]*)\)
+    \s*
+    (?:\[\s*(?P<dur>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*\])?
+    \s*(?:;.*)?$""",
+    re.VERBOSE | re.IGNORECASE,
+)
+
+
+def parse_plan(text: str, source: str = "<string>") -> TimedPlan:
+    """Parse timed-plan text.
+
+    Raises
+    ------
+    PlanFormatError
+        On a line that is neither blank, a comment, nor a timed action, naming
+        the line and what was expected.
+    """
+    actions: list[TimedAction] = []
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        stripped = raw.strip()
+        if not stripped or stripped.startswith(";"):
+            continue
+        m = _LINE_RE.match(raw)
+        if m is None:
+            raise PlanFormatError(
+                f"expected 'TIME: (action args...) [DURATION]', got {stripped[:60]!r}",
+                source=source,
+                line=lineno,
+            )
+        words = m.group("body").split()
+        if not words:
+            raise PlanFormatError("empty action '()'", source=source, line=lineno)
+        try:
+            start = Fraction(m.group("start"))
+            dur = Fraction(m.group("dur")) if m.group("dur") is not None else Fraction(0)
+            actions.append(TimedAction(start, words[0], tuple(words[1:]), dur, line=lineno))
+        except ValueError as exc:
+            raise PlanFormatError(str(exc), source=source, line=lineno) from None
+    return TimedPlan(tuple(actions))
+
+
+def read_plan(path: str | Path) -> TimedPlan:
+    """Read a timed-plan file (see :func:`parse_plan`)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise PlanFormatError("file not found", source=p) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PlanFormatError(f"cannot read plan file ({exc})", source=p) from None
+    return parse_plan(text, str(p))
+
+
+def write_plan(plan: TimedPlan, path: str | Path, decimals: int | None = None) -> None:
+    """Write ``plan`` to ``path`` (see :meth:`TimedPlan.to_text`)."""
+    plan.write(path, decimals)
