@@ -13,12 +13,12 @@ from pathlib import Path
 __all__ = [
     "CpfleetError",
     "CpfleetInputError",
+    "CpfleetWarning",
+    "IgnoredInputWarning",
     "MissionError",
     "PddlSyntaxError",
     "PlanFormatError",
     "UnsupportedPddlError",
-    "CpfleetWarning",
-    "IgnoredInputWarning",
 ]
 
 

@@ -27,7 +27,7 @@ import math
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from functools import cached_property
 from types import MappingProxyType
 from typing import Any
@@ -35,9 +35,9 @@ from typing import Any
 from cpfleet.exceptions import MissionError
 
 __all__ = [
-    "DISTANCE_DECIMALS",
     "ASV",
     "AUV",
+    "DISTANCE_DECIMALS",
     "Capability",
     "DockingPoint",
     "DomainConstants",
@@ -206,7 +206,7 @@ class TransmissionCentre:
 # ---------------------------------------------------------------------------
 
 
-class Capability(str, Enum):
+class Capability(StrEnum):
     """What a goal needs from the AUV that achieves it."""
 
     CAMERA = "camera"
@@ -372,7 +372,7 @@ class ASV:
 # ---------------------------------------------------------------------------
 
 
-class GoalKind(str, Enum):
+class GoalKind(StrEnum):
     """The goal predicates of the oil-platform domain."""
 
     EXPLORE = "explore"
@@ -434,13 +434,14 @@ class Goal:
     target: str
 
     def __post_init__(self) -> None:
-        if not isinstance(self.kind, GoalKind):
+        raw_kind: object = self.kind
+        if not isinstance(raw_kind, GoalKind):
             try:
-                object.__setattr__(self, "kind", GoalKind(self.kind))
+                object.__setattr__(self, "kind", GoalKind(str(raw_kind)))
             except ValueError:
                 kinds = ", ".join(k.value for k in GoalKind)
                 raise MissionError(
-                    f"Goal: kind must be one of {kinds}, got {self.kind!r}", field="kind"
+                    f"Goal: kind must be one of {kinds}, got {raw_kind!r}", field="kind"
                 ) from None
         _check_name(f"Goal {self.kind.value}", "target", self.target)
 
@@ -617,7 +618,7 @@ class Mission:
 
     # -- validation --------------------------------------------------------
 
-    def _validate(self) -> None:  # noqa: C901 - one linear list of checks
+    def _validate(self) -> None:
         _check_name("Mission", "name", self.name)
         _expect_types("waypoints", self.waypoints, Waypoint)
         _expect_types("observation_points", self.observation_points, ObservationPoint)
@@ -715,11 +716,11 @@ class Mission:
                     )
         dock_names = {d.waypoint for d in self.docks}
         if self.close_to is not None:
-            for wp, dock in self.close_to.items():
+            for wp, dock_wp in self.close_to.items():
                 need_wp("close_to", wp)
-                if dock not in dock_names:
+                if dock_wp not in dock_names:
                     raise MissionError(
-                        f"close_to: {wp!r} refers to {dock!r}, which is not a docking point"
+                        f"close_to: {wp!r} refers to {dock_wp!r}, which is not a docking point"
                     )
         if self.can_act is not None:
             auv_names = {a.name for a in self.auvs}

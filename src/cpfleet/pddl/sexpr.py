@@ -9,11 +9,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Union
 
 from cpfleet.exceptions import PddlSyntaxError
 
-__all__ = ["SList", "SExpr", "Symbol", "expect_list", "expect_symbol", "parse_sexprs", "read_sexprs"]
+__all__ = [
+    "SExpr",
+    "SList",
+    "Symbol",
+    "expect_list",
+    "expect_symbol",
+    "parse_sexprs",
+    "read_sexprs",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,7 +68,7 @@ class SList:
         return "(" + " ".join(str(i) for i in self.items) + ")"
 
 
-SExpr = Union[Symbol, SList]
+SExpr = Symbol | SList
 
 
 def parse_sexprs(text: str, source: str = "<string>") -> list[SExpr]:

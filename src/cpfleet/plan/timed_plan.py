@@ -19,7 +19,6 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
-from typing import Union
 
 from cpfleet.exceptions import PlanFormatError
 
@@ -34,7 +33,7 @@ __all__ = [
     "write_plan",
 ]
 
-Number = Union[int, float, str, Fraction]
+Number = int | float | str | Fraction
 
 #: Most decimals the writer prints; values needing more must be rounded first.
 MAX_DECIMALS = 9
@@ -211,9 +210,9 @@ class TimedPlan:
         total = Fraction(0)
         for a in self.actions:
             if a.name in ("rexrov_navigate", "asv_wamv_navigate") and len(a.args) == 3:
-                total += to_fraction(dist(a.args[1], a.args[2]))  # type: ignore[operator]
+                total += to_fraction(dist(a.args[1], a.args[2]))
             elif a.name == "rexrov_refuelling" and len(a.args) == 4:
-                total += to_fraction(dist(a.args[2], a.args[3]))  # type: ignore[operator]
+                total += to_fraction(dist(a.args[2], a.args[3]))
             elif a.name == "rexrov_explore_ob":
                 total += perimeter
         return total
@@ -235,7 +234,9 @@ class TimedPlan:
         lines.extend(a.format(decimals) for a in self.actions)
         return "\n".join(lines) + "\n"
 
-    def write(self, path: str | Path, decimals: int | None = None, header: Sequence[str] = ()) -> None:
+    def write(
+        self, path: str | Path, decimals: int | None = None, header: Sequence[str] = ()
+    ) -> None:
         """Write the plan to ``path`` (see :meth:`to_text`)."""
         Path(path).write_text(self.to_text(decimals, header), encoding="utf-8")
 

@@ -1,0 +1,1 @@
+"""Planning: goal allocation, route construction, CP-SAT scheduling and plan export."""

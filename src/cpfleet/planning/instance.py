@@ -1,0 +1,548 @@
+"""The planning instance: a mission compiled into visits, stations and exact action data.
+
+Every planner of cpfleet (the constructive heuristic, the CP-SAT model) and the
+plan exporter work on a :class:`PlanningInstance`, never on the raw mission, so
+they agree on what each step of a route means in the domain's action language.
+
+Route vocabulary
+----------------
+An AUV's route is a sequence of *steps*, each one of
+
+* a **goal visit** (:class:`VisitOption`): the AUV navigates to the waypoint of
+  an observation point and performs a fixed sequence of actions there
+  (``rexrov_explore_ob``, ``rexrov_take_image``, ``rexrov_take_sample_data``,
+  ``rexrov_target_approach`` then ``rexrov_target_id``);
+* a **transmission** at the transmission centre (TC): ``rexrov_send_image_data``
+  and/or ``rexrov_send_sample_data``, each allowed only with a full store;
+* a **refuel** at a dock: ``rexrov_refuelling`` from the current waypoint ``p`` to
+  the dock ``refuel_dock(p)`` (the travel is part of that action), then
+  ``rexrov_undock``.
+
+Between two steps at different waypoints the AUV navigates (``rexrov_navigate``),
+except into a refuel, whose action carries the AUV to the dock itself.
+
+Visit groups
+------------
+Goals at one observation point are grouped into at most two visit groups so that
+each visit adds at most one image unit (with the default one-unit captures):
+the *main* group holds explore, image and sample goals; a target goal gets its
+own group (approach then identification) when the point also has an image goal.
+With one-unit steps an image or sample store can always be filled exactly, which
+the domain requires before sending (``>= capacity``).
+
+Energy rules (exact, per the domain)
+------------------------------------
+For an action with energy threshold ``m`` (the minimum at its start) and drain
+``c``, a visit with actions ``a_1..a_n`` needs on arrival
+
+.. math:: e_{in} \\ge \\max_k \\left(m_k + \\sum_{l<k} c_l\\right)
+
+and leaves ``e_out = e_in - sum_k c_k``.  A navigation over distance ``d`` needs
+``e >= d * rate + reserve`` and drains ``d * rate``; a refuel from ``p`` needs
+``d(p, dock) * rate <= e <= threshold * capacity`` and sets ``e = capacity``,
+after which the undock drains ``undock_energy``.
+
+All quantities are :class:`fractions.Fraction` built from the decimal text of
+the mission's numbers, so they equal what a validator computes from the PDDL.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import StrEnum
+from fractions import Fraction
+from functools import cached_property
+
+from cpfleet.mission import AUV, Capability, Goal, GoalKind, Mission
+from cpfleet.plan.timed_plan import to_fraction
+
+__all__ = [
+    "ActionSpec",
+    "PlanningInstance",
+    "StepKind",
+    "VisitGroup",
+    "VisitOption",
+    "compile_instance",
+]
+
+
+class StepKind(StrEnum):
+    """Kinds of route steps."""
+
+    GOAL = "goal"
+    TRANSMIT = "transmit"
+    REFUEL = "refuel"
+
+
+@dataclass(frozen=True, slots=True)
+class ActionSpec:
+    """One grounded domain action performed by an AUV at a visit.
+
+    Attributes
+    ----------
+    name, args
+        The PDDL action and its arguments.
+    duration
+        Exact duration (the domain's duration expression).
+    min_energy
+        Energy the action requires at its start.
+    energy
+        Energy the action drains (at its end).
+    image_units, sample_units
+        Storage units the action adds.
+    """
+
+    name: str
+    args: tuple[str, ...]
+    duration: Fraction
+    min_energy: Fraction
+    energy: Fraction
+    image_units: int = 0
+    sample_units: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class VisitGroup:
+    """Goals achieved together in one visit to an observation point.
+
+    Attributes
+    ----------
+    index
+        Position in :attr:`PlanningInstance.groups`.
+    observation_point, waypoint
+        Where the visit happens.
+    goals
+        The goals this visit achieves.
+    capabilities
+        What an AUV needs to perform it.
+    """
+
+    index: int
+    observation_point: str
+    waypoint: str
+    goals: tuple[Goal, ...]
+    capabilities: frozenset[Capability]
+
+    @property
+    def name(self) -> str:
+        kinds = "+".join(g.kind.value for g in self.goals)
+        return f"{self.observation_point}[{kinds}]"
+
+
+@dataclass(frozen=True, slots=True)
+class VisitOption:
+    """A visit group as performed by one AUV: its grounded actions and totals.
+
+    Attributes
+    ----------
+    group
+        The visit group.
+    auv
+        The AUV's name.
+    actions
+        Actions in execution order.
+    duration
+        Sum of the action durations (without the separations between them).
+    energy_required
+        Least energy on arrival that lets every action start,
+        ``max_k (m_k + sum_{l<k} c_l)``.
+    energy_used
+        Total drain ``sum_k c_k``.
+    image_units, sample_units
+        Storage added; the store must hold ``level + units <= capacity``
+        (each take needs ``level < capacity`` at its start).
+    must_navigate_in
+        True when the visit explores its waypoint: ``rexrov_explore_ob`` needs
+        ``rexrov_point_inspected``, set only by navigating *to* the waypoint.
+    """
+
+    group: VisitGroup
+    auv: str
+    actions: tuple[ActionSpec, ...]
+    duration: Fraction
+    energy_required: Fraction
+    energy_used: Fraction
+    image_units: int
+    sample_units: int
+    must_navigate_in: bool
+
+    @property
+    def waypoint(self) -> str:
+        return self.group.waypoint
+
+
+def _energy_profile(actions: tuple[ActionSpec, ...]) -> tuple[Fraction, Fraction]:
+    """``(required on arrival, total drain)`` of an action sequence."""
+    required = Fraction(0)
+    drained = Fraction(0)
+    for a in actions:
+        required = max(required, a.min_energy + drained)
+        drained += a.energy
+    return required, drained
+
+
+@dataclass(frozen=True)
+class PlanningInstance:
+    """A mission compiled for planning (see the module docstring).
+
+    Build it with :func:`compile_instance`.
+    """
+
+    mission: Mission
+    groups: tuple[VisitGroup, ...]
+    options: Mapping[str, tuple[VisitOption, ...]]
+    unassignable: tuple[tuple[VisitGroup, str], ...] = field(default=())
+
+    # -- vehicles ------------------------------------------------------------
+
+    @property
+    def auvs(self) -> tuple[AUV, ...]:
+        return self.mission.auvs
+
+    def option(self, auv: str, group: int) -> VisitOption | None:
+        """The option of ``auv`` for group ``group``, or ``None`` when it cannot do it."""
+        return self._option_index.get((auv, group))
+
+    @cached_property
+    def _option_index(self) -> dict[tuple[str, int], VisitOption]:
+        return {(o.auv, o.group.index): o for opts in self.options.values() for o in opts}
+
+    def candidates(self, group: int) -> tuple[str, ...]:
+        """AUVs able to perform group ``group``."""
+        return tuple(a.name for a in self.auvs if (a.name, group) in self._option_index)
+
+    # -- exact numbers ------------------------------------------------------------
+
+    def distance(self, a: str, b: str) -> Fraction:
+        """Exact distance between waypoints (the decimal the PDDL problem states)."""
+        return to_fraction(self.mission.distance(a, b))
+
+    def nav_duration(self, auv: str, a: str, b: str) -> Fraction:
+        """``rexrov_navigate`` duration: ``d(a, b) / speed * time_addition_factor``."""
+        v = self.mission.auv(auv)
+        c = self.mission.constants
+        return self.distance(a, b) / to_fraction(v.speed) * to_fraction(c.time_addition_factor)
+
+    def nav_energy(self, auv: str, a: str, b: str) -> Fraction:
+        """Energy ``rexrov_navigate`` drains: ``d(a, b) * consumption_rate``."""
+        return self.distance(a, b) * to_fraction(self.mission.auv(auv).consumption_rate)
+
+    def nav_min_energy(self, auv: str, a: str, b: str) -> Fraction:
+        """Energy ``rexrov_navigate`` requires at its start: ``d * rate + reserve``."""
+        return self.nav_energy(auv, a, b) + to_fraction(self.mission.constants.navigation_reserve)
+
+    def can_navigate(self, auv: str, a: str, b: str) -> bool:
+        """Whether ``auv`` may navigate ``a -> b``: a distance exists and ``can_act(auv, b)``."""
+        return self.mission.has_distance(a, b) and self.mission.may_act(auv, b)
+
+    def refuel_dock(self, auv: str, waypoint: str) -> str | None:
+        """The dock ``auv`` refuels at from ``waypoint`` (``close_to``), if it may act there."""
+        dock = self.mission.refuel_dock(waypoint)
+        if dock is None or self.mission.asv is None:
+            return None
+        if not self.mission.may_act(auv, dock) or not self.mission.has_distance(waypoint, dock):
+            return None
+        return dock
+
+    def refuel_duration(self, auv: str, frm: str, dock: str) -> Fraction:
+        """``rexrov_refuelling`` duration: ``d / speed * taf + recharge_amount / recharge_rate``."""
+        v = self.mission.auv(auv)
+        c = self.mission.constants
+        return self.nav_duration(auv, frm, dock) + to_fraction(c.recharge_amount) / to_fraction(
+            v.recharge_rate
+        )
+
+    def refuel_min_energy(self, auv: str, frm: str, dock: str) -> Fraction:
+        """Least energy at the refuel's start: ``d(frm, dock) * rate``."""
+        return self.nav_energy(auv, frm, dock)
+
+    def refuel_max_energy(self, auv: str) -> Fraction:
+        """Most energy at the refuel's start: ``refuel_threshold * capacity``."""
+        v = self.mission.auv(auv)
+        return to_fraction(self.mission.constants.refuel_threshold) * to_fraction(
+            v.energy_capacity
+        )
+
+    def energy_after_refuel(self, auv: str) -> Fraction:
+        """Energy once refuelled and undocked: ``capacity - undock_energy``."""
+        v = self.mission.auv(auv)
+        return to_fraction(v.energy_capacity) - to_fraction(self.mission.constants.undock_energy)
+
+    def undock_duration(self) -> Fraction:
+        return to_fraction(self.mission.constants.undock_duration)
+
+    def send_duration(self) -> Fraction:
+        return to_fraction(self.mission.constants.send_duration)
+
+    def send_actions(self, auv: str, image: bool, sample: bool) -> tuple[ActionSpec, ...]:
+        """The send actions of a transmission step (image first: it needs more energy)."""
+        tc = self._tc
+        c = self.mission.constants
+        out = []
+        if image:
+            out.append(
+                ActionSpec(
+                    "rexrov_send_image_data",
+                    (auv, tc),
+                    to_fraction(c.send_duration),
+                    to_fraction(c.send_image_min_energy),
+                    to_fraction(c.send_energy),
+                )
+            )
+        if sample:
+            out.append(
+                ActionSpec(
+                    "rexrov_send_sample_data",
+                    (auv, tc),
+                    to_fraction(c.send_duration),
+                    to_fraction(c.send_sample_min_energy),
+                    to_fraction(c.send_energy),
+                )
+            )
+        return tuple(out)
+
+    def transmit_energy(self, auv: str, image: bool, sample: bool) -> tuple[Fraction, Fraction]:
+        """``(required on arrival, drain)`` of a transmission step."""
+        return _energy_profile(self.send_actions(auv, image, sample))
+
+    @property
+    def _tc(self) -> str:
+        tc = self.mission.transmission_centre
+        if tc is None:
+            raise ValueError("the mission has no transmission centre")
+        return tc.waypoint
+
+    @property
+    def transmission_centre(self) -> str | None:
+        tc = self.mission.transmission_centre
+        return tc.waypoint if tc is not None else None
+
+    def can_transmit(self, auv: str) -> bool:
+        """Whether ``auv`` may act at the transmission centre."""
+        tc = self.transmission_centre
+        return tc is not None and self.mission.may_act(auv, tc)
+
+    @property
+    def needs_transmission(self) -> bool:
+        """Whether the mission has a ``data`` goal (some AUV must send once)."""
+        return any(g.kind is GoalKind.DATA for g in self.mission.goals)
+
+    # -- the ASV --------------------------------------------------------------
+
+    def asv_nav_duration(self, a: str, b: str) -> Fraction:
+        """``asv_wamv_navigate`` duration: ``d(a, b) / asv_speed * time_addition_factor``."""
+        asv = self.mission.asv
+        if asv is None:
+            raise ValueError("the mission has no ASV")
+        return (
+            self.distance(a, b)
+            / to_fraction(asv.speed)
+            * to_fraction(self.mission.constants.time_addition_factor)
+        )
+
+    def redeploy_waypoint(self, dock: str) -> str:
+        """The waypoint the ASV sails to and back from to be deployed again at ``dock``.
+
+        The domain consumes ``robot_surface_deployed`` at the end of each refuel
+        and a navigation from a waypoint to itself has zero duration, which VAL
+        rejects; so a second refuel at the same dock needs a real round trip.
+        The nearest other waypoint (by distance, then name) is used.
+        """
+        return self._redeploy[dock]
+
+    @cached_property
+    def _redeploy(self) -> dict[str, str]:
+        out: dict[str, str] = {}
+        m = self.mission
+        for d in m.dock_waypoints:
+            best: tuple[Fraction, str] | None = None
+            for w in m.waypoint_names:
+                if w == d or not m.has_distance(d, w) or not m.has_distance(w, d):
+                    continue
+                dist = self.distance(d, w)
+                if dist <= 0:
+                    continue
+                if best is None or (dist, w) < best:
+                    best = (dist, w)
+            if best is not None:
+                out[d] = best[1]
+        return out
+
+    def asv_transfer(self, frm: str | None, dock: str) -> Fraction:
+        """ASV sailing time to be deployed at ``dock`` coming from ``frm``.
+
+        ``frm`` is the previous dock served, or ``None`` for the ASV's start.
+        From a different waypoint this is one navigation; from the same
+        waypoint (or the start at that dock) a round trip via
+        :meth:`redeploy_waypoint` (separations between the legs excluded).
+        """
+        asv = self.mission.asv
+        if asv is None:
+            raise ValueError("the mission has no ASV")
+        origin = asv.start if frm is None else frm
+        if origin != dock:
+            return self.asv_nav_duration(origin, dock)
+        w = self.redeploy_waypoint(dock)
+        return self.asv_nav_duration(dock, w) + self.asv_nav_duration(w, dock)
+
+    # -- summaries ------------------------------------------------------------
+
+    @property
+    def group_count(self) -> int:
+        return len(self.groups)
+
+
+def _visit_actions(mission: Mission, auv: AUV, group: VisitGroup) -> tuple[ActionSpec, ...]:
+    c = mission.constants
+    speed = to_fraction(auv.speed)
+    rate = to_fraction(auv.consumption_rate)
+    ob = mission.observation_point(group.observation_point)
+    wp = group.waypoint
+    kinds = {g.kind for g in group.goals}
+    act_energy = to_fraction(c.action_energy)
+    act_min = to_fraction(c.action_min_energy)
+    out: list[ActionSpec] = []
+    if GoalKind.EXPLORE in kinds:
+        perimeter = to_fraction(c.circle_perimeter)
+        out.append(
+            ActionSpec(
+                "rexrov_explore_ob",
+                (auv.name, wp, ob.name),
+                perimeter / speed * to_fraction(c.explore_time_factor),
+                perimeter * rate + to_fraction(c.navigation_reserve),
+                perimeter * rate,
+            )
+        )
+    if GoalKind.IMAGE in kinds:
+        assert auv.camera is not None and ob.image_data is not None
+        out.append(
+            ActionSpec(
+                "rexrov_take_image",
+                (auv.name, ob.name, wp, auv.camera),
+                to_fraction(c.take_image_duration),
+                act_min,
+                act_energy,
+                image_units=ob.image_data,
+            )
+        )
+    if GoalKind.SAMPLE in kinds:
+        assert auv.perception_sensor is not None and ob.sample_data is not None
+        out.append(
+            ActionSpec(
+                "rexrov_take_sample_data",
+                (auv.name, ob.name, wp, auv.perception_sensor),
+                to_fraction(c.take_sample_duration),
+                act_min,
+                act_energy,
+                sample_units=ob.sample_data,
+            )
+        )
+    if GoalKind.TARGET in kinds:
+        assert auv.camera is not None
+        out.append(
+            ActionSpec(
+                "rexrov_target_approach",
+                (auv.name, ob.name, wp),
+                to_fraction(c.target_approach_duration),
+                act_min,
+                act_energy,
+            )
+        )
+        out.append(
+            ActionSpec(
+                "rexrov_target_id",
+                (auv.name, ob.name, wp, auv.camera),
+                to_fraction(c.target_id_duration),
+                act_min,
+                act_energy,
+                image_units=1,
+            )
+        )
+    return tuple(out)
+
+
+def _group_goals(mission: Mission) -> list[VisitGroup]:
+    by_ob: dict[str, list[Goal]] = {}
+    for g in mission.goals:
+        if g.kind is GoalKind.DATA:
+            continue
+        by_ob.setdefault(g.target, []).append(g)
+    groups: list[VisitGroup] = []
+    for ob_name, goals in by_ob.items():
+        kinds = {g.kind for g in goals}
+        wp = mission.observation_point(ob_name).waypoint
+        split_target = GoalKind.TARGET in kinds and GoalKind.IMAGE in kinds
+        parts: list[list[Goal]]
+        if split_target:
+            parts = [
+                [g for g in goals if g.kind is not GoalKind.TARGET],
+                [g for g in goals if g.kind is GoalKind.TARGET],
+            ]
+        else:
+            parts = [goals]
+        for part in parts:
+            caps: set[Capability] = set()
+            for g in part:
+                caps |= g.kind.capabilities
+            order = [GoalKind.EXPLORE, GoalKind.IMAGE, GoalKind.SAMPLE, GoalKind.TARGET]
+            part_sorted = tuple(sorted(part, key=lambda g: order.index(g.kind)))
+            groups.append(VisitGroup(len(groups), ob_name, wp, part_sorted, frozenset(caps)))
+    return groups
+
+
+def _infeasible_reason(mission: Mission, auv: AUV, group: VisitGroup) -> str | None:
+    if not group.capabilities <= auv.capabilities:
+        missing = ", ".join(sorted(c.value for c in group.capabilities - auv.capabilities))
+        return f"lacks {missing}"
+    if not mission.may_act(auv.name, group.waypoint):
+        return f"may not act at {group.waypoint} (rexrov_can_act)"
+    ob = mission.observation_point(group.observation_point)
+    kinds = {g.kind for g in group.goals}
+    if GoalKind.IMAGE in kinds and ob.image_data is None:
+        return f"ob_image_capture of {ob.name} is undefined"
+    if GoalKind.SAMPLE in kinds and ob.sample_data is None:
+        return f"ob_sample_inspection of {ob.name} is undefined"
+    return None
+
+
+def compile_instance(mission: Mission) -> PlanningInstance:
+    """Compile ``mission`` into a :class:`PlanningInstance`.
+
+    Visit groups no AUV can perform (capability, ``rexrov_can_act``, undefined
+    capture fluents) are listed in :attr:`PlanningInstance.unassignable` with
+    the reason per AUV, so callers can report the mission infeasible.
+    """
+    groups = _group_goals(mission)
+    options: dict[str, list[VisitOption]] = {a.name: [] for a in mission.auvs}
+    unassignable: list[tuple[VisitGroup, str]] = []
+    for group in groups:
+        reasons = []
+        for auv in mission.auvs:
+            why = _infeasible_reason(mission, auv, group)
+            if why is not None:
+                reasons.append(f"{auv.name} {why}")
+                continue
+            actions = _visit_actions(mission, auv, group)
+            required, used = _energy_profile(actions)
+            options[auv.name].append(
+                VisitOption(
+                    group=group,
+                    auv=auv.name,
+                    actions=actions,
+                    duration=sum((a.duration for a in actions), Fraction(0)),
+                    energy_required=required,
+                    energy_used=used,
+                    image_units=sum(a.image_units for a in actions),
+                    sample_units=sum(a.sample_units for a in actions),
+                    must_navigate_in=any(a.name == "rexrov_explore_ob" for a in actions),
+                )
+            )
+        if not any(o.group is group for opts in options.values() for o in opts):
+            unassignable.append((group, "; ".join(reasons)))
+    return PlanningInstance(
+        mission=mission,
+        groups=tuple(groups),
+        options={k: tuple(v) for k, v in options.items()},
+        unassignable=tuple(unassignable),
+    )
