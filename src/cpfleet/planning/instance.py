@@ -58,6 +58,9 @@ from cpfleet.mission import AUV, Capability, Goal, GoalKind, Mission
 from cpfleet.plan.timed_plan import to_fraction
 
 __all__ = [
+    "ENERGY_MARGIN",
+    "SEPARATION",
+    "TIME_DECIMALS",
     "ActionSpec",
     "PlanningInstance",
     "StepKind",
@@ -65,6 +68,19 @@ __all__ = [
     "VisitOption",
     "compile_instance",
 ]
+
+
+#: Gap left between two happenings that interfere (one's effect, the other's
+#: condition), in seconds: twice the epsilon of 0.001 that planners and VAL use,
+#: so that decimal times compared in floating point never fall inside epsilon.
+SEPARATION = Fraction(1, 500)
+
+#: Exported start times and durations are multiples of 10**-TIME_DECIMALS s.
+TIME_DECIMALS = 3
+
+#: Safety margin kept on every energy inequality by the planners, so that a
+#: validator computing in floating point never sees a bound met with equality.
+ENERGY_MARGIN = Fraction(1, 10**6)
 
 
 class StepKind(StrEnum):
