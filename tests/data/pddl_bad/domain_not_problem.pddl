@@ -1,0 +1,3 @@
+; Malformed problem: a domain where a problem is expected.
+(define (domain bad_case)  ; <- error
+(:requirements :strips))

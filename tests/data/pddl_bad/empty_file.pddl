@@ -1,0 +1,2 @@
+; Malformed problem: a file with only a comment.
+; nothing here
