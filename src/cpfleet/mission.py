@@ -52,11 +52,11 @@ __all__ = [
 #: Number of decimals kept for distances derived from coordinates.
 DISTANCE_DECIMALS = 4
 
-_NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
+_NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_\-]*")
 
 
 def _check_name(owner: str, field_name: str, value: object) -> None:
-    if not isinstance(value, str) or not _NAME_RE.match(value):
+    if not isinstance(value, str) or not _NAME_RE.fullmatch(value):
         raise MissionError(
             f"{owner}: {field_name} must be a PDDL name (a letter, then letters, digits, "
             f"'_' or '-'), got {value!r}",
