@@ -22,6 +22,8 @@ from cpfleet.mission import (
     Waypoint,
 )
 from cpfleet.plan import TimedAction, TimedPlan, parse_plan, read_plan, write_plan
+from cpfleet.result import Result, Status
+from cpfleet.solve import solve
 
 __version__ = "0.1.0"
 
@@ -40,6 +42,8 @@ __all__ = [
     "ObservationPoint",
     "PddlSyntaxError",
     "PlanFormatError",
+    "Result",
+    "Status",
     "TimedAction",
     "TimedPlan",
     "TransmissionCentre",
@@ -48,5 +52,6 @@ __all__ = [
     "__version__",
     "parse_plan",
     "read_plan",
+    "solve",
     "write_plan",
 ]

@@ -1,0 +1,322 @@
+"""Goal allocation (the paper's GA, Algorithm 1, made stronger).
+
+:func:`allocate` splits the visit groups of a mission among the AUVs:
+
+1. **Regions**: k-means (scikit-learn, fixed ``random_state``) on the
+   coordinates of the groups' waypoints, with ``k`` = the number of AUVs that
+   can do some group (at most the number of distinct points).  Running k-means
+   with one cluster per AUV means that more AUVs than natural regions split
+   the large regions instead of idling.
+2. **Assignment**: regions go to AUVs by a minimum-cost assignment
+   (:func:`scipy.optimize.linear_sum_assignment`) whose cost is the distance
+   from the AUV's start to the region's centre plus a large penalty per group
+   of the region the AUV cannot perform.
+3. **Capability condition**: the groups an AUV cannot perform (capability,
+   ``rexrov_can_act``, undefined capture fluent) are clustered again over the
+   AUVs that can (k-means with ``k`` = the number of capable AUVs) and assigned
+   to them by minimum cost from their current centres, as Algorithm 1
+   re-clusters over ``n_c`` capable robots.
+4. **No idle AUV**: an AUV left without work takes the half nearest to it of
+   the largest workload it can share (2-means split).
+5. **Balance**: groups move from the AUV with the largest estimated workload
+   (visit durations + a nearest-neighbour tour + refuel stops from the energy
+   used) to another capable AUV while that lowers the largest workload.
+
+Everything is deterministic for a given ``seed``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+from sklearn.cluster import KMeans
+
+from cpfleet.planning.instance import PlanningInstance
+
+__all__ = ["Allocation", "allocate", "estimate_workload"]
+
+_PENALTY = 1e9
+_BALANCE_ROUNDS = 40
+
+
+@dataclass(frozen=True)
+class Allocation:
+    """Visit groups per AUV.
+
+    Attributes
+    ----------
+    groups
+        ``{auv: group indices}`` for every AUV of the mission (possibly empty).
+    unassigned
+        Groups no AUV can perform (see :attr:`PlanningInstance.unassignable`).
+    workloads
+        Estimated workload per AUV in seconds (:func:`estimate_workload`).
+    """
+
+    groups: Mapping[str, tuple[int, ...]]
+    unassigned: tuple[int, ...] = ()
+    workloads: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "groups", MappingProxyType({k: tuple(v) for k, v in self.groups.items()})
+        )
+        object.__setattr__(self, "workloads", MappingProxyType(dict(self.workloads)))
+
+    def owner(self, group: int) -> str | None:
+        """The AUV ``group`` is allocated to."""
+        for auv, groups in self.groups.items():
+            if group in groups:
+                return auv
+        return None
+
+    def allowed(self) -> dict[str, tuple[int, ...]]:
+        """``{auv: groups}`` as the CP-SAT model's ``allowed`` argument."""
+        return dict(self.groups)
+
+    def can_act_facts(self, instance: PlanningInstance) -> dict[str, frozenset[str]]:
+        """``rexrov_can_act`` waypoints per AUV for PDDL export.
+
+        The AUV's goal waypoints, every dock and the transmission centre, kept
+        only where the mission itself lets the AUV act.
+        """
+        mission = instance.mission
+        shared = set(mission.dock_waypoints)
+        if mission.transmission_centre is not None:
+            shared.add(mission.transmission_centre.waypoint)
+        out: dict[str, frozenset[str]] = {}
+        for auv in instance.auvs:
+            wps = {instance.groups[g].waypoint for g in self.groups.get(auv.name, ())} | shared
+            out[auv.name] = frozenset(w for w in wps if mission.may_act(auv.name, w))
+        return out
+
+
+def _xy(instance: PlanningInstance, waypoint: str) -> tuple[float, float]:
+    w = instance.mission.waypoint(waypoint)
+    return (w.x, w.y)
+
+
+def _kmeans(points: NDArray[np.float64], k: int, seed: int) -> NDArray[np.int64]:
+    """Cluster labels of ``points`` (k-means, ``k`` clamped to the distinct points)."""
+    distinct = len({(float(p[0]), float(p[1])) for p in points})
+    k = max(1, min(k, distinct))
+    if k == 1:
+        return np.zeros(len(points), dtype=np.int64)
+    model = KMeans(n_clusters=k, random_state=seed, n_init=10)
+    labels: NDArray[np.int64] = model.fit_predict(points).astype(np.int64)
+    return labels
+
+
+def estimate_workload(instance: PlanningInstance, auv: str, groups: list[int]) -> float:
+    """Rough duration (s) of ``auv`` doing ``groups`` alone.
+
+    .. math:: W = \\sum_g \\text{duration}_g + \\frac{L\\,\\tau}{v}
+              + \\left\\lfloor \\frac{E}{C} \\right\\rfloor t_{refuel}
+
+    where ``L`` is the length of a nearest-neighbour tour from the AUV's start
+    over the groups' waypoints (coordinates), ``tau`` the time-addition factor,
+    ``v`` the speed, ``E`` the energy the tour and visits use, ``C`` the
+    usable battery (capacity minus the navigation reserve) and ``t_refuel``
+    the recharge time plus the undocking.
+    """
+    if not groups:
+        return 0.0
+    mission = instance.mission
+    v = mission.auv(auv)
+    c = mission.constants
+    pts = np.array([_xy(instance, instance.groups[g].waypoint) for g in groups], dtype=float)
+    here = np.array(_xy(instance, v.start), dtype=float)
+    left = np.ones(len(groups), dtype=bool)
+    length = 0.0
+    for _ in range(len(groups)):
+        d = np.hypot(pts[:, 0] - here[0], pts[:, 1] - here[1])
+        d[~left] = np.inf
+        i = int(np.argmin(d))
+        length += float(d[i])
+        left[i] = False
+        here = pts[i]
+    work = 0.0
+    energy = length * v.consumption_rate
+    for g in groups:
+        o = instance.option(auv, g)
+        if o is not None:
+            work += float(o.duration)
+            energy += float(o.energy_used)
+    travel = length / v.speed * c.time_addition_factor
+    usable = max(v.energy_capacity - c.navigation_reserve, 1e-9)
+    refuels = math.floor(max(energy - (v.energy - c.navigation_reserve), 0.0) / usable + 0.999)
+    refuel_time = c.recharge_amount / v.recharge_rate + c.undock_duration
+    return work + travel + refuels * refuel_time
+
+
+def allocate(instance: PlanningInstance, *, seed: int = 0, balance: bool = True) -> Allocation:
+    """Allocate the visit groups of ``instance`` to its AUVs (see the module docstring).
+
+    Parameters
+    ----------
+    instance
+        The compiled mission.
+    seed
+        ``random_state`` of k-means.
+    balance
+        Run the balancing step (5).
+
+    Returns
+    -------
+    Allocation
+        Groups per AUV; every assignable group goes to an AUV able to perform it.
+    """
+    names = [a.name for a in instance.auvs]
+    unassigned = tuple(sorted(g.index for g, _ in instance.unassignable))
+    assignable = [g.index for g in instance.groups if instance.candidates(g.index)]
+    result: dict[str, list[int]] = {a: [] for a in names}
+    if not assignable:
+        return Allocation({a: () for a in names}, unassigned, dict.fromkeys(names, 0.0))
+
+    usable = [a for a in names if any(instance.option(a, g) is not None for g in assignable)]
+    points = np.array([_xy(instance, instance.groups[g].waypoint) for g in assignable])
+    labels = _kmeans(points, len(usable), seed)
+    clusters = sorted(set(int(x) for x in labels))
+    members = {
+        c: [g for g, lab in zip(assignable, labels, strict=True) if lab == c] for c in clusters
+    }
+
+    # step 2: regions to AUVs by minimum cost
+    cost = np.zeros((len(usable), len(clusters)))
+    for i, auv in enumerate(usable):
+        start = np.array(_xy(instance, instance.mission.auv(auv).start))
+        for j, c in enumerate(clusters):
+            centre = points[labels == c].mean(axis=0)
+            missing = sum(1 for g in members[c] if instance.option(auv, g) is None)
+            cost[i, j] = float(np.hypot(*(centre - start))) + _PENALTY * missing
+    rows, cols = linear_sum_assignment(cost)
+    orphans: list[int] = []
+    for i, j in zip(rows, cols, strict=True):
+        auv = usable[int(i)]
+        for g in members[clusters[int(j)]]:
+            (result[auv] if instance.option(auv, g) is not None else orphans).append(g)
+
+    # step 3: capability condition, re-cluster the orphans over the capable AUVs
+    by_candidates: dict[tuple[str, ...], list[int]] = {}
+    for g in orphans:
+        by_candidates.setdefault(instance.candidates(g), []).append(g)
+    for capable, gs in sorted(by_candidates.items()):
+        _assign_subclusters(instance, list(capable), gs, result, seed)
+
+    # step 4: no idle AUV while some workload can be shared
+    _feed_idle(instance, result, seed)
+
+    # step 5: balance the estimated workloads
+    if balance and len(usable) > 1:
+        _balance(instance, result)
+
+    workloads = {a: estimate_workload(instance, a, result[a]) for a in names}
+    return Allocation({a: tuple(sorted(result[a])) for a in names}, unassigned, workloads)
+
+
+def _centre(instance: PlanningInstance, auv: str, groups: list[int]) -> NDArray[np.float64]:
+    if not groups:
+        return np.array(_xy(instance, instance.mission.auv(auv).start), dtype=float)
+    pts = np.array([_xy(instance, instance.groups[g].waypoint) for g in groups], dtype=float)
+    centre: NDArray[np.float64] = pts.mean(axis=0)
+    return centre
+
+
+def _assign_subclusters(
+    instance: PlanningInstance,
+    capable: list[str],
+    groups: list[int],
+    result: dict[str, list[int]],
+    seed: int,
+) -> None:
+    points = np.array([_xy(instance, instance.groups[g].waypoint) for g in groups], dtype=float)
+    labels = _kmeans(points, len(capable), seed)
+    clusters = sorted(set(int(x) for x in labels))
+    cost = np.zeros((len(capable), len(clusters)))
+    for i, auv in enumerate(capable):
+        here = _centre(instance, auv, result[auv])
+        for j, c in enumerate(clusters):
+            centre = points[labels == c].mean(axis=0)
+            cost[i, j] = float(np.hypot(*(centre - here)))
+    rows, cols = linear_sum_assignment(cost)
+    for i, j in zip(rows, cols, strict=True):
+        c = clusters[int(j)]
+        result[capable[int(i)]].extend(g for g, lab in zip(groups, labels, strict=True) if lab == c)
+
+
+def _feed_idle(instance: PlanningInstance, result: dict[str, list[int]], seed: int) -> None:
+    while True:
+        fed = False
+        for idle in [a for a, gs in result.items() if not gs]:
+            best: tuple[float, str, list[int]] | None = None
+            for donor, gs in result.items():
+                shareable = [g for g in gs if instance.option(idle, g) is not None]
+                if len(shareable) < 2:
+                    continue
+                load = estimate_workload(instance, donor, gs)
+                if best is None or load > best[0]:
+                    best = (load, donor, shareable)
+            if best is None:
+                continue
+            _, donor, shareable = best
+            points = np.array(
+                [_xy(instance, instance.groups[g].waypoint) for g in shareable], dtype=float
+            )
+            labels = _kmeans(points, 2, seed)
+            if len(set(int(x) for x in labels)) < 2:
+                half = len(shareable) // 2
+                labels = np.array([0] * half + [1] * (len(shareable) - half))
+            start = np.array(_xy(instance, instance.mission.auv(idle).start))
+            near = min(
+                (0, 1),
+                key=lambda c: float(np.hypot(*(points[labels == c].mean(axis=0) - start))),
+            )
+            taken = [g for g, lab in zip(shareable, labels, strict=True) if lab == near]
+            result[donor] = [g for g in result[donor] if g not in taken]
+            result[idle] = taken
+            fed = True
+        if not fed:
+            return
+
+
+def _balance(instance: PlanningInstance, result: dict[str, list[int]]) -> None:
+    loads = {a: estimate_workload(instance, a, gs) for a, gs in result.items()}
+    for _ in range(_BALANCE_ROUNDS):
+        worst = max(loads, key=lambda a: (loads[a], a))
+        if len(result[worst]) <= 1:
+            return
+        best: tuple[float, int, str, float, float] | None = None
+        # candidate groups: those nearest to another AUV's centre
+        centres = {a: _centre(instance, a, gs) for a, gs in result.items()}
+        for other in result:
+            if other == worst:
+                continue
+            movable = [g for g in result[worst] if instance.option(other, g) is not None]
+            if not movable:
+                continue
+            movable.sort(
+                key=lambda g: float(
+                    np.hypot(
+                        *(np.array(_xy(instance, instance.groups[g].waypoint)) - centres[other])
+                    )
+                )
+            )
+            for g in movable[:6]:
+                rest = [x for x in result[worst] if x != g]
+                w_from = estimate_workload(instance, worst, rest)
+                w_to = estimate_workload(instance, other, [*result[other], g])
+                new_max = max(w_from, w_to)
+                if new_max < loads[worst] - 1e-6 and (best is None or new_max < best[0]):
+                    best = (new_max, g, other, w_from, w_to)
+        if best is None:
+            return
+        _, g, other, w_from, w_to = best
+        result[worst].remove(g)
+        result[other].append(g)
+        loads[worst], loads[other] = w_from, w_to

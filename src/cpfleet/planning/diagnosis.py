@@ -1,0 +1,245 @@
+"""Reasons why a mission cannot be planned, found before (or instead of) searching.
+
+:func:`diagnose` runs cheap, *sound* tests: each finding marked ``definite``
+proves that no plan exists within cpfleet's route model (visits, refuels,
+transmissions), so a solver need not run.
+
+* a visit group no AUV can perform (capability, ``rexrov_can_act``, undefined
+  capture fluent): :attr:`PlanningInstance.unassignable`;
+* a visit group no capable AUV can reach with its battery: neither from its
+  start with its initial energy nor from any dock it can refuel at with a full
+  battery, with
+
+  .. math:: e \\ge d \\cdot rate + reserve + m, \\qquad
+            e - d \\cdot rate \\ge e_{required} + m;
+
+* an AUV that has goals only it can do but can neither do them from its start
+  nor reach any refuel (the refuel window ``d * rate <= e <= threshold * C``
+  needs the energy burnt down first, which is checked only as far as the
+  start's own dock);
+* a data goal without a transmission centre the AUVs may act at, or with no
+  AUV able to fill a store exactly (a send needs a full store), counting the
+  data every goal it can perform would add;
+* no ASV (or no dock) while the fleet's energy cannot cover the least energy
+  the goals need: ``sum_a e0_a < sum_g min_a energy_used(g) + sum_w min_{a,u} d(u, w) rate_a``
+  (every goal waypoint no AUV starts at is entered by a navigation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+from cpfleet.plan.timed_plan import to_fraction
+from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, VisitGroup
+
+__all__ = ["Diagnosis", "Finding", "diagnose"]
+
+
+@dataclass(frozen=True, slots=True)
+class Finding:
+    """One reason found by :func:`diagnose`.
+
+    Attributes
+    ----------
+    kind
+        A short tag (``"unassignable"``, ``"unreachable"``, ``"data"``, ``"energy"``).
+    message
+        A sentence naming the goal, vehicle and numbers.
+    definite
+        Whether the finding proves the mission has no plan.
+    groups
+        Visit groups concerned.
+    """
+
+    kind: str
+    message: str
+    definite: bool = True
+    groups: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """The findings about a mission."""
+
+    findings: tuple[Finding, ...] = field(default=())
+
+    @property
+    def infeasible(self) -> bool:
+        """Whether some finding proves the mission infeasible."""
+        return any(f.definite for f in self.findings)
+
+    @property
+    def reason(self) -> str | None:
+        """The definite findings as one text (``None`` when there is none)."""
+        msgs = [f.message for f in self.findings if f.definite]
+        return "; ".join(msgs) if msgs else None
+
+
+def _reachable(instance: PlanningInstance, auv: str, group: VisitGroup) -> tuple[bool, str]:
+    """Whether ``auv`` can reach and perform ``group`` with its battery; else why not."""
+    option = instance.option(auv, group.index)
+    assert option is not None
+    mission = instance.mission
+    v = mission.auv(auv)
+    assert v.initial_energy is not None
+    m = ENERGY_MARGIN
+    wp = group.waypoint
+
+    def fits(frm: str, energy: Fraction) -> bool:
+        if frm == wp:
+            # (an exploring visit needs a detour and back; optimistic, hence sound)
+            return energy >= option.energy_required + m
+        if not instance.can_navigate(auv, frm, wp):
+            return False
+        if energy < instance.nav_min_energy(auv, frm, wp) + m:
+            return False
+        return energy - instance.nav_energy(auv, frm, wp) >= option.energy_required + m
+
+    if fits(v.start, to_fraction(v.initial_energy)):
+        return True, ""
+    full = instance.energy_after_refuel(auv)
+    docks = []
+    if mission.asv is not None:
+        for dock in mission.dock_waypoints:
+            if mission.may_act(auv, dock):
+                docks.append(dock)
+                if fits(dock, full):
+                    return True, ""
+    far = min(
+        (instance.distance(d, wp) for d in [v.start, *docks] if mission.has_distance(d, wp)),
+        default=None,
+    )
+    reserve = to_fraction(mission.constants.navigation_reserve)
+    need = max(option.energy_required, reserve)
+    where = f", the nearest start or dock is {float(far):.1f} m away" if far is not None else ""
+    return False, (
+        f"{auv} cannot reach {group.name} at {wp} with its battery (at most "
+        f"{float(max(full, to_fraction(v.initial_energy))):.4g}; it needs "
+        f"{float(need):.4g} on arrival plus {float(to_fraction(v.consumption_rate)):g} per metre"
+        f"{where})"
+    )
+
+
+def diagnose(instance: PlanningInstance) -> Diagnosis:
+    """Sound infeasibility tests on ``instance`` (see the module docstring)."""
+    findings: list[Finding] = []
+    mission = instance.mission
+    for group, why in instance.unassignable:
+        findings.append(
+            Finding(
+                "unassignable",
+                f"no AUV can perform {group.name} ({', '.join(g.kind.value for g in group.goals)} "
+                f"at {group.waypoint}): {why}",
+                groups=(group.index,),
+            )
+        )
+    for group in instance.groups:
+        candidates = instance.candidates(group.index)
+        if not candidates:
+            continue
+        reasons = []
+        for auv in candidates:
+            ok, why = _reachable(instance, auv, group)
+            if ok:
+                break
+            reasons.append(why)
+        else:
+            findings.append(
+                Finding(
+                    "unreachable",
+                    f"no AUV can reach {group.name} and perform it with its battery, even from "
+                    f"a dock with a full charge: {'; '.join(reasons)}",
+                    groups=(group.index,),
+                )
+            )
+
+    if instance.needs_transmission:
+        findings.extend(_data_findings(instance))
+
+    usable_docks = mission.asv is not None and any(
+        any(instance.refuel_dock(a.name, w) is not None for w in mission.waypoint_names)
+        for a in instance.auvs
+    )
+    if not usable_docks:
+        available = sum((_initial(instance, a.name) for a in instance.auvs), start=Fraction(0))
+        needed = Fraction(0)
+        for group in instance.groups:
+            opts = [instance.option(a, group.index) for a in instance.candidates(group.index)]
+            used = [o.energy_used for o in opts if o is not None]
+            if used:
+                needed += min(used)
+        starts = {a.start for a in mission.auvs}
+        for wp in {g.waypoint for g in instance.groups if instance.candidates(g.index)}:
+            if wp in starts:
+                continue
+            legs = [
+                instance.nav_energy(a, u, wp)
+                for a in {
+                    c
+                    for g in instance.groups
+                    if g.waypoint == wp
+                    for c in instance.candidates(g.index)
+                }
+                for u in mission.waypoint_names
+                if u != wp and mission.has_distance(u, wp)
+            ]
+            if legs:
+                needed += min(legs)
+        if needed > available:
+            what = "no ASV" if mission.asv is None else "no usable dock"
+            findings.append(
+                Finding(
+                    "energy",
+                    f"the mission has {what}, so no AUV can refuel, and the visits alone need "
+                    f"at least {float(needed):.4g} energy while the fleet carries "
+                    f"{float(available):.4g}",
+                )
+            )
+    return Diagnosis(tuple(findings))
+
+
+def _initial(instance: PlanningInstance, auv: str) -> Fraction:
+    v = instance.mission.auv(auv)
+    assert v.initial_energy is not None
+    return to_fraction(v.initial_energy)
+
+
+def _data_findings(instance: PlanningInstance) -> list[Finding]:
+    mission = instance.mission
+    tc = instance.transmission_centre
+    if tc is None:
+        return [Finding("data", "the data goal needs a transmission centre, the mission has none")]
+    senders = [a.name for a in instance.auvs if instance.can_transmit(a.name)]
+    if not senders:
+        return [
+            Finding("data", f"the data goal needs an AUV that may act at the TC {tc}; none may")
+        ]
+    for auv in senders:
+        v = mission.auv(auv)
+        for cap, start, attr in (
+            (v.image_capacity, v.initial_image_data, "image_units"),
+            (v.sample_capacity, v.initial_sample_data, "sample_units"),
+        ):
+            reachable = {start}
+            for g in instance.groups:
+                o = instance.option(auv, g.index)
+                units = getattr(o, attr) if o is not None else 0
+                if units:
+                    reachable |= {r + units for r in reachable if r + units <= cap}
+            if cap in reachable:
+                return []
+    return [
+        Finding(
+            "data",
+            "the data goal needs a send, a send needs an exactly full store, and no AUV able to "
+            "act at the TC can fill its image or sample store with the goals it can perform "
+            "(capacities "
+            + ", ".join(
+                f"{a}: {mission.auv(a).image_capacity} images/{mission.auv(a).sample_capacity} "
+                "samples"
+                for a in senders
+            )
+            + ")",
+        )
+    ]

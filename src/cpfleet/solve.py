@@ -1,0 +1,462 @@
+"""``cpfleet.solve``: plan a mission end to end.
+
+Pipeline
+--------
+1. :func:`~cpfleet.planning.instance.compile_instance`;
+2. :func:`~cpfleet.planning.diagnosis.diagnose`: a mission proven infeasible is
+   reported so, with the reason, without searching;
+3. :func:`~cpfleet.planning.allocation.allocate` (the GA step);
+4. :func:`~cpfleet.planning.heuristic.construct_schedule`: a first valid plan,
+   and the complete hint for CP-SAT;
+5. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
+   mode) or over every AUV able to perform each group (``joint`` mode), when
+   that module is available; otherwise the heuristic's plan is the answer;
+6. export of the best schedule (:mod:`cpfleet.planning.export`) and check of
+   the plan with cpfleet's checker against the chosen domain.
+
+The makespan and distance of the result are those of the exported plan.  The
+lower bound is valid for every plan of cpfleet's route model in which each AUV
+only does groups it is allowed (in ``ga`` mode: its allocation): the larger of
+CP-SAT's bound and the bound of :func:`simple_lower_bound`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import time
+from collections.abc import Callable, Collection, Mapping
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from cpfleet.exceptions import CpfleetInputError
+from cpfleet.mission import Mission
+from cpfleet.plan.timed_plan import TimedPlan
+from cpfleet.planning.allocation import allocate
+from cpfleet.planning.diagnosis import diagnose
+from cpfleet.planning.export import Export, ScheduleError, export_schedule
+from cpfleet.planning.heuristic import HeuristicError, construct_schedule
+from cpfleet.planning.instance import PlanningInstance, compile_instance
+from cpfleet.planning.routes import coverage_problems, evaluate_route
+from cpfleet.planning.schedule import Schedule
+from cpfleet.result import ProgressEvent, Result, Status, TracePoint
+
+__all__ = ["MODES", "domain_flavour", "simple_lower_bound", "solve"]
+
+#: Solve modes: goal allocation first (the paper's GA), or CP-SAT over all AUVs.
+MODES = ("ga", "joint")
+
+Mode = Literal["ga", "joint"]
+
+
+def domain_flavour(domain: str | Path) -> Literal["cpfleet", "icaps2019"]:
+    """The problem flavour matching a domain file: ``icaps2019`` for ``domain_surface_auvs``."""
+    text = Path(domain).read_text(encoding="utf-8").lower()
+    head = text.split("(domain", 1)
+    if len(head) == 2 and head[1].split(")", 1)[0].strip() == "domain_surface_auvs":
+        return "icaps2019"
+    return "cpfleet"
+
+
+def _domain_name(domain: Path) -> str:
+    text = domain.read_text(encoding="utf-8").lower()
+    head = text.split("(domain", 1)
+    return head[1].split(")", 1)[0].strip() if len(head) == 2 else domain.name
+
+
+# ---------------------------------------------------------------------------
+# lower bound
+# ---------------------------------------------------------------------------
+
+
+def _floor_grid(value: float) -> Fraction:
+    """A value at most ``value``, on the ms grid, 1 ms below it (floating-point slack)."""
+    return max(Fraction(0), Fraction(math.floor(value * 1000) - 1, 1000))
+
+
+def simple_lower_bound(
+    instance: PlanningInstance, allowed: Mapping[str, Collection[int]]
+) -> Fraction:
+    """A valid lower bound on the makespan when AUV ``a`` may only do ``allowed[a]``.
+
+    With ``dur_a(g)`` the visit's action durations (each rounded down to the
+    ms), ``sp_a(u, w)`` the shortest navigation time of AUV ``a`` and
+    ``in(w)`` the least time of a navigation into ``w`` (0 when some AUV
+    starts at ``w`` or ``w`` is a dock, where a refuel may bring it):
+
+    .. math::
+
+        LB = \\max\\Big( \\max_g \\min_a \\big(sp_a(s_a, w_g) + dur_a(g)\\big),\\;
+             \\max_a \\big(\\textstyle\\sum_{g \\in F_a} dur_a(g)
+                   + \\sum_{w \\in W(F_a)} in_a(w)\\big),\\;
+             \\frac{1}{K}\\big(\\textstyle\\sum_g \\min_a dur_a(g)
+                   + \\sum_w \\min_a in_a(w) + t_{send}\\big) \\Big)
+
+    where ``F_a`` are the groups only ``a`` may do, ``K`` the number of AUVs
+    with work and ``t_send`` one send when the mission has a data goal.
+    Every AUV's actions are sequential, so each term is at most the makespan.
+    """
+    mission = instance.mission
+    names = [a.name for a in instance.auvs]
+    wps = list(mission.waypoint_names)
+    index = {w: i for i, w in enumerate(wps)}
+    n = len(wps)
+    taf = float(mission.constants.time_addition_factor)
+    dist = np.full((n, n), np.inf)
+    for i, a in enumerate(wps):
+        dist[i, i] = 0.0
+        for j, b in enumerate(wps):
+            if i != j and mission.has_distance(a, b):
+                dist[i, j] = mission.distance(a, b)
+    sp = dist.copy()
+    for k in range(n):
+        sp = np.minimum(sp, sp[:, k, None] + sp[None, k, :])
+    starts = {mission.auv(a).start for a in names}
+    docks = set(mission.dock_waypoints) if mission.asv is not None else set()
+
+    def grid_down(x: Fraction) -> float:
+        return math.floor(x * 1000) / 1000
+
+    def dur(auv: str, g: int) -> float | None:
+        o = instance.option(auv, g)
+        if o is None:
+            return None
+        return sum(grid_down(a.duration) for a in o.actions)
+
+    def entry(auv: str, w: str) -> float:
+        if w in starts or w in docks:
+            return 0.0
+        j = index[w]
+        col = dist[:, j].copy()
+        col[j] = np.inf
+        best = float(col.min())
+        return 0.0 if not math.isfinite(best) else best / mission.auv(auv).speed * taf
+
+    allowed_by_group: dict[int, list[str]] = {}
+    for auv, groups in allowed.items():
+        for g in groups:
+            if instance.option(auv, g) is not None:
+                allowed_by_group.setdefault(g, []).append(auv)
+    terms = [0.0]
+    # reach each group
+    for g, auvs in allowed_by_group.items():
+        w = index[instance.groups[g].waypoint]
+        best = math.inf
+        for auv in auvs:
+            d = dur(auv, g)
+            assert d is not None
+            s = index[mission.auv(auv).start]
+            reach = float(sp[s, w])
+            if not math.isfinite(reach):
+                continue
+            best = min(best, reach / mission.auv(auv).speed * taf + d)
+        if math.isfinite(best):
+            terms.append(best)
+    # groups only one AUV may do
+    for auv in names:
+        forced = [g for g, auvs in allowed_by_group.items() if auvs == [auv]]
+        if forced:
+            work = sum(dur(auv, g) or 0.0 for g in forced)
+            work += sum(entry(auv, w) for w in {instance.groups[g].waypoint for g in forced})
+            terms.append(work)
+    # total work over the fleet
+    busy = {a for auvs in allowed_by_group.values() for a in auvs}
+    if busy:
+        total = 0.0
+        for g, auvs in allowed_by_group.items():
+            total += min(dur(a, g) or 0.0 for a in auvs)
+        by_wp: dict[str, list[str]] = {}
+        for g, auvs in allowed_by_group.items():
+            by_wp.setdefault(instance.groups[g].waypoint, []).extend(auvs)
+        total += sum(min(entry(a, w) for a in auvs) for w, auvs in by_wp.items())
+        if instance.needs_transmission:
+            total += float(instance.send_duration())
+        terms.append(total / len(busy))
+    return _floor_grid(max(terms))
+
+
+# ---------------------------------------------------------------------------
+# optional parts: the CP-SAT model and the checker
+# ---------------------------------------------------------------------------
+
+
+def _cp_solver() -> Callable[..., Any] | None:
+    """``cpfleet.solvers.ortools.solve_cp`` when that module is installed, else ``None``."""
+    try:
+        module = importlib.import_module("cpfleet.solvers.ortools")
+    except ImportError:
+        return None
+    fn = getattr(module, "solve_cp", None)
+    return fn if callable(fn) else None
+
+
+def _check(domain: Path, problem_text: str, plan: TimedPlan) -> tuple[bool | None, str | None]:
+    try:
+        from cpfleet.checker import check_plan
+    except ImportError:
+        return None, None
+    result = check_plan(domain, problem_text, plan)
+    return bool(result.valid), None if result.valid else result.report(10)
+
+
+def _event_value(event: Any, *names: str) -> float | None:
+    for name in names:
+        value = getattr(event, name, None)
+        if value is not None:
+            return float(value)
+    return None
+
+
+# ---------------------------------------------------------------------------
+# solve
+# ---------------------------------------------------------------------------
+
+
+def solve(
+    mission: Mission,
+    mode: Mode = "ga",
+    time_limit: float = 30.0,
+    seed: int = 0,
+    workers: int | None = None,
+    deterministic: bool = False,
+    progress: Callable[[ProgressEvent], None] | None = None,
+    *,
+    domain: str | Path | None = None,
+    check: bool = True,
+) -> Result:
+    """Plan ``mission`` and return the best plan found within ``time_limit``.
+
+    Parameters
+    ----------
+    mission
+        The mission.
+    mode
+        ``"ga"``: allocate goals first (k-means, capability condition,
+        assignment), then schedule each AUV's share jointly with CP-SAT;
+        ``"joint"``: CP-SAT chooses the allocation as well.
+    time_limit
+        Seconds for the whole solve (> 0).
+    seed
+        Seed of k-means and of CP-SAT.
+    workers
+        CP-SAT workers (default: the machine's cores, at most 2).
+    deterministic
+        Ask CP-SAT for a deterministic search.
+    progress
+        Called with a :class:`~cpfleet.result.ProgressEvent` whenever the best
+        plan or bound improves.
+    domain
+        The PDDL domain the plan is checked against (default: cpfleet's
+        bundled domain; the published ``domain_surface_auvs`` is checked with
+        an ``icaps2019`` problem).
+    check
+        Check the returned plan with cpfleet's checker.
+
+    Returns
+    -------
+    Result
+        Status, plan, bound, statistics; an infeasible mission is a result
+        with the reason, not an exception.
+
+    Raises
+    ------
+    CpfleetInputError
+        On a bad ``mode``, ``time_limit`` or ``workers``.
+    """
+    if mode not in MODES:
+        raise CpfleetInputError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+    if not (isinstance(time_limit, int | float) and math.isfinite(time_limit) and time_limit > 0):
+        raise CpfleetInputError(f"time_limit must be a number > 0, got {time_limit!r}")
+    if workers is None:
+        workers = max(1, min(2, os.cpu_count() or 1))
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise CpfleetInputError(f"workers must be an integer >= 1, got {workers!r}")
+    from cpfleet.resources import domain_path
+
+    domain_file = Path(domain) if domain is not None else domain_path()
+    flavour = domain_flavour(domain_file)
+    t0 = time.perf_counter()
+
+    def elapsed() -> float:
+        return time.perf_counter() - t0
+
+    instance = compile_instance(mission)
+    goals = len(mission.goals)
+    base: dict[str, Any] = {
+        "mission": mission.name,
+        "mode": mode,
+        "goals": goals,
+        "domain_name": _domain_name(domain_file),
+    }
+    diagnosis = diagnose(instance)
+    if diagnosis.infeasible:
+        return Result(
+            status=Status.INFEASIBLE,
+            reason=diagnosis.reason,
+            solve_seconds=elapsed(),
+            **base,
+        )
+
+    allocation = allocate(instance, seed=seed)
+    if mode == "ga":
+        allowed: dict[str, tuple[int, ...]] = allocation.allowed()
+    else:
+        allowed = {
+            a.name: tuple(g.index for g in instance.groups if instance.option(a.name, g.index))
+            for a in instance.auvs
+        }
+    bound = simple_lower_bound(instance, allowed)
+    trace: list[TracePoint] = []
+    best_objective = math.inf
+    best_bound = float(bound)
+
+    def report(phase: str, objective: float | None, new_bound: float | None) -> None:
+        nonlocal best_objective, best_bound
+        changed = False
+        if objective is not None and objective < best_objective:
+            best_objective = objective
+            changed = True
+        if new_bound is not None and new_bound > best_bound:
+            best_bound = new_bound
+            changed = True
+        if changed:
+            trace.append(TracePoint(elapsed(), best_objective, best_bound))
+            if progress is not None:
+                progress(ProgressEvent(phase, elapsed(), best_objective, best_bound))
+
+    reasons: list[str] = []
+    candidates: list[tuple[Fraction, str, Schedule, Export]] = []
+    first_solution: float | None = None
+    heuristic_schedule: Schedule | None = None
+    try:
+        found = construct_schedule(instance, allocation.groups)
+        problems = coverage_problems(instance, found.schedule)
+        if problems:
+            raise ScheduleError("; ".join(problems))
+        heuristic_schedule = found.schedule
+        exported = export_schedule(instance, found.schedule)
+        candidates.append((exported.makespan, "heuristic", found.schedule, exported))
+        first_solution = elapsed()
+        report("heuristic", float(exported.makespan), float(bound))
+    except (HeuristicError, ScheduleError) as exc:
+        reasons.append(f"heuristic: {exc}")
+        report("heuristic", None, float(bound))
+
+    cp_status: str | None = None
+    cp_bound = Fraction(0)
+    solve_cp = _cp_solver()
+    remaining = time_limit - elapsed()
+    live = [0]
+    cp_start = elapsed()
+    outcome: Any = None
+    if solve_cp is not None and remaining > 0.05:
+
+        def on_progress(event: Any) -> None:
+            live[0] += 1
+            report("cp-sat", _event_value(event, "objective"), _event_value(event, "bound"))
+
+        try:
+            outcome = solve_cp(
+                instance,
+                allowed=allowed,
+                hint=heuristic_schedule,
+                time_limit=remaining,
+                seed=seed,
+                workers=workers,
+                deterministic=deterministic,
+                progress=on_progress,
+            )
+        except Exception as exc:  # a model failure must not lose the heuristic's plan
+            outcome = None
+            reasons.append(f"CP-SAT failed ({type(exc).__name__}: {exc})")
+    if outcome is not None:
+        cp_status = str(outcome.status)
+        cp_bound = Fraction(outcome.lower_bound) if outcome.lower_bound is not None else Fraction(0)
+        if outcome.schedule is not None:
+            try:
+                exported = export_schedule(instance, outcome.schedule)
+                problems = coverage_problems(instance, outcome.schedule)
+                if problems:
+                    raise ScheduleError("; ".join(problems))
+                candidates.append((exported.makespan, "cp-sat", outcome.schedule, exported))
+                if first_solution is None:
+                    first = getattr(outcome, "first_solution_seconds", None)
+                    first_solution = elapsed() if first is None else float(first)
+            except ScheduleError as exc:
+                reasons.append(f"the CP-SAT schedule cannot be exported: {exc}")
+        elif outcome.infeasibility_reason:
+            reasons.append(str(outcome.infeasibility_reason))
+        if not live[0]:
+            for seconds, objective, cp_point_bound in getattr(outcome, "trace", ()) or ():
+                value = float(objective) if objective is not None else math.inf
+                if value < best_objective or float(cp_point_bound) > best_bound:
+                    best_objective = min(best_objective, value)
+                    best_bound = max(best_bound, float(cp_point_bound))
+                    trace.append(TracePoint(cp_start + float(seconds), best_objective, best_bound))
+
+    bound = max(bound, cp_bound)
+    candidates.sort(key=lambda c: (c[0], c[1] != "cp-sat"))
+    if not candidates:
+        if cp_status == "infeasible":
+            status = Status.INFEASIBLE if mode == "joint" else Status.UNKNOWN
+            if mode == "ga":
+                reasons.insert(0, "no plan exists within the goal allocation (try mode='joint')")
+        else:
+            status = Status.UNKNOWN
+            if solve_cp is None:
+                reasons.append("the CP-SAT model is not available")
+        return Result(
+            status=status,
+            allocation=allocation,
+            lower_bound=bound,
+            solve_seconds=elapsed(),
+            trace=tuple(trace),
+            reason="; ".join(reasons) or None,
+            **base,
+        )
+
+    makespan, solver, schedule, exported = candidates[0]
+    plan = exported.plan
+    status = Status.FEASIBLE
+    if cp_status == "optimal" and any(c[1] == "cp-sat" and c[0] >= makespan for c in candidates):
+        status = Status.OPTIMAL
+    if makespan <= bound:
+        status = Status.OPTIMAL
+    report("export", float(makespan), float(bound))
+    energy = {
+        a.name: evaluate_route(instance, a.name, schedule.routes.get(a.name, ())).energy_used
+        for a in instance.auvs
+    }
+    plan_valid: bool | None = None
+    check_report: str | None = None
+    if check:
+        from cpfleet.pddl.problem_writer import problem_to_pddl
+
+        try:
+            problem_text = problem_to_pddl(mission, flavour=flavour)
+        except CpfleetInputError as exc:
+            reasons.append(f"plan not checked: {exc}")
+        else:
+            plan_valid, check_report = _check(domain_file, problem_text, plan)
+    timed = exported.timed_schedule(schedule)
+    return Result(
+        status=status,
+        solver=solver,
+        plan=plan,
+        schedule=timed,
+        allocation=allocation,
+        lower_bound=bound,
+        solve_seconds=elapsed(),
+        first_solution_seconds=first_solution,
+        trace=tuple(trace),
+        energy_used=energy,
+        total_distance_exact=plan.total_distance(mission),
+        plan_valid=plan_valid,
+        check_report=check_report,
+        reason="; ".join(reasons) or None,
+        **base,
+    )

@@ -1,0 +1,94 @@
+"""Small hand-made missions and validity assertions shared by the planning tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cpfleet.checker import check_plan
+from cpfleet.mission import (
+    ASV,
+    AUV,
+    DockingPoint,
+    Goal,
+    GoalKind,
+    Mission,
+    ObservationPoint,
+    TransmissionCentre,
+    Waypoint,
+)
+from cpfleet.pddl.problem_writer import problem_to_pddl
+from cpfleet.plan.timed_plan import TimedPlan
+from cpfleet.resources import domain_path
+from cpfleet.val import val_check_plan
+
+
+def line_mission(
+    *,
+    auvs: int = 1,
+    capacity: float = 100.0,
+    image_capacity: int = 5,
+    data_goal: bool = True,
+    asv: bool = True,
+) -> Mission:
+    """Four observation points in a row east of the start, one dock, the TC west.
+
+    Goals: explore + image at ob_1..ob_4, a target at ob_2 and a data goal.
+    AUVs have a camera and no perception sensor.
+    """
+    waypoints = (
+        Waypoint("wp0", 0, 0),
+        Waypoint("wp20", 100, -20),
+        Waypoint("wp11", 60, 20),
+        Waypoint("wp21", 40, 0),
+        Waypoint("wp22", 80, 0),
+        Waypoint("wp23", 120, 0),
+        Waypoint("wp24", 160, 0),
+    )
+    obs = tuple(ObservationPoint(f"ob_{i}", f"wp2{i}") for i in range(1, 5))
+    goals: list[Goal] = []
+    for i in range(1, 5):
+        goals.append(Goal(GoalKind.EXPLORE, f"ob_{i}"))
+        goals.append(Goal(GoalKind.IMAGE, f"ob_{i}"))
+    goals.append(Goal(GoalKind.TARGET, "ob_2"))
+    if data_goal:
+        goals.append(Goal(GoalKind.DATA, "wp20"))
+    fleet = tuple(
+        AUV(
+            f"rexrov{k}",
+            "wp0",
+            energy_capacity=capacity,
+            image_capacity=image_capacity,
+            camera=f"rexrov{k}_camera",
+        )
+        for k in range(1, auvs + 1)
+    )
+    return Mission(
+        name="line",
+        waypoints=waypoints,
+        observation_points=obs,
+        docks=(DockingPoint("wp11"),),
+        transmission_centre=TransmissionCentre("wp20"),
+        auvs=fleet,
+        asv=ASV("wamv1", "wp0") if asv else None,
+        goals=tuple(goals),
+    )
+
+
+def assert_valid_cpfleet(mission: Mission, plan: TimedPlan, *, val: bool = True) -> None:
+    """The plan is valid under cpfleet's domain (checker, and VAL when ``val``)."""
+    problem = problem_to_pddl(mission)
+    result = check_plan(domain_path(), problem, plan)
+    assert result.valid, result.report(5)
+    if val:
+        verdict = val_check_plan(domain_path().read_text(), problem, plan.to_text(3))
+        assert verdict.valid, verdict.reason
+
+
+def assert_valid_published(mission: Mission, plan: TimedPlan, reference: Path) -> None:
+    """The plan is valid under the published domain (checker and VAL)."""
+    domain = reference / "icaps2019_domain.pddl"
+    problem = problem_to_pddl(mission, flavour="icaps2019")
+    result = check_plan(domain, problem, plan)
+    assert result.valid, result.report(5)
+    verdict = val_check_plan(domain.read_text(), problem, plan.to_text(3))
+    assert verdict.valid, verdict.reason

@@ -1,0 +1,65 @@
+"""Goal allocation: capabilities, can_act, splitting, determinism."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from missions import line_mission
+
+from cpfleet.mission import Capability
+from cpfleet.planning.allocation import allocate
+from cpfleet.planning.instance import compile_instance
+from cpfleet.scenarios import load_preset
+
+
+def test_every_group_to_a_capable_auv() -> None:
+    m = load_preset("problem_2", 3)
+    # rexrov2 loses its camera: image and target goals must go elsewhere
+    a2 = dataclasses.replace(m.auvs[1], camera=None)
+    m = m.replace(auvs=(m.auvs[0], a2, m.auvs[2]))
+    inst = compile_instance(m)
+    alloc = allocate(inst)
+    seen = sorted(g for gs in alloc.groups.values() for g in gs)
+    assert seen == [g.index for g in inst.groups]
+    for auv, gs in alloc.groups.items():
+        for g in gs:
+            assert inst.option(auv, g) is not None
+    assert any(
+        Capability.CAMERA not in inst.groups[g].capabilities for g in alloc.groups["rexrov2"]
+    )
+    assert all(
+        Capability.CAMERA not in inst.groups[g].capabilities for g in alloc.groups["rexrov2"]
+    )
+
+
+def test_more_robots_than_regions_all_get_work() -> None:
+    m = load_preset("demo", 4)  # two regions, four AUVs
+    inst = compile_instance(m)
+    alloc = allocate(inst)
+    assert all(alloc.groups[a.name] for a in m.auvs)
+
+
+def test_respects_existing_can_act() -> None:
+    m = line_mission(auvs=2)
+    everywhere = frozenset(m.waypoint_names)
+    m = m.replace(can_act={"rexrov1": frozenset({"wp24", "wp11", "wp20"}), "rexrov2": everywhere})
+    inst = compile_instance(m)
+    alloc = allocate(inst)
+    assert [inst.groups[g].waypoint for g in alloc.groups["rexrov1"]] == ["wp24"]
+    facts = alloc.can_act_facts(inst)
+    assert facts["rexrov1"] == {"wp24", "wp11", "wp20"}
+    assert {"wp21", "wp22", "wp23", "wp11", "wp20"} <= facts["rexrov2"]
+
+
+def test_deterministic() -> None:
+    inst = compile_instance(load_preset("problem_4", 3))
+    assert allocate(inst, seed=3).groups == allocate(inst, seed=3).groups
+
+
+def test_three_regions_three_robots_one_region_each() -> None:
+    m = load_preset("problem_1", 3)
+    inst = compile_instance(m)
+    alloc = allocate(inst)
+    for gs in alloc.groups.values():
+        regions = {m.waypoint(inst.groups[g].waypoint).region for g in gs}
+        assert len(regions) == 1

@@ -1,0 +1,78 @@
+"""Heuristic schedules are valid plans, fast, for small missions and every preset."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+from missions import assert_valid_cpfleet, assert_valid_published, line_mission
+
+from cpfleet.planning.allocation import allocate
+from cpfleet.planning.export import schedule_to_plan
+from cpfleet.planning.heuristic import HeuristicError, construct_schedule
+from cpfleet.planning.instance import StepKind, compile_instance
+from cpfleet.planning.routes import coverage_problems
+from cpfleet.scenarios import load_preset
+
+
+def test_small_mission_needs_refuel_and_send(validate_binary: Path) -> None:
+    m = line_mission(capacity=40)
+    inst = compile_instance(m)
+    res = construct_schedule(inst, {"rexrov1": [g.index for g in inst.groups]})
+    route = res.schedule.routes["rexrov1"]
+    kinds = [s.kind for s in route]
+    assert StepKind.REFUEL in kinds and StepKind.TRANSMIT in kinds
+    assert all(s.start is not None for s in route)
+    assert coverage_problems(inst, res.schedule) == []
+    plan = schedule_to_plan(inst, res.schedule)
+    assert plan.makespan == res.makespan
+    assert_valid_cpfleet(m, plan)
+
+
+def test_full_store_is_sent_before_more_images(validate_binary: Path) -> None:
+    m = line_mission(image_capacity=2)
+    inst = compile_instance(m)
+    res = construct_schedule(inst, {"rexrov1": [g.index for g in inst.groups]})
+    assert res.schedule.count(StepKind.TRANSMIT) >= 2
+    assert_valid_cpfleet(m, schedule_to_plan(inst, res.schedule))
+
+
+def test_data_goal_moves_groups_to_one_sender() -> None:
+    # five image units split 3/2: nobody fills a store of 5, so groups must move
+    m = line_mission(auvs=2)
+    inst = compile_instance(m)
+    res = construct_schedule(inst, {"rexrov1": [0, 1, 2], "rexrov2": [3, 4]})
+    assert res.moved
+    assert res.schedule.count(StepKind.TRANSMIT) == 1
+    assert_valid_cpfleet(m, schedule_to_plan(inst, res.schedule), val=False)
+
+
+def test_impossible_assignment_is_reported() -> None:
+    inst = compile_instance(line_mission())
+    with pytest.raises(HeuristicError, match="assigned to no AUV"):
+        construct_schedule(inst, {"rexrov1": [0]})
+
+
+@pytest.mark.parametrize("robots", [1, 2, 3])
+@pytest.mark.parametrize(
+    "preset", ["demo", "problem_1", "problem_2", "problem_3", "problem_4", "problem_5", "problem_6"]
+)
+def test_presets(preset: str, robots: int, validate_binary: Path) -> None:
+    m = load_preset(preset, robots)
+    inst = compile_instance(m)
+    t0 = time.perf_counter()
+    res = construct_schedule(inst, allocate(inst).groups)
+    assert time.perf_counter() - t0 < 2.0
+    assert coverage_problems(inst, res.schedule) == []
+    # VAL on the small and the largest preset only (the checker on all)
+    assert_valid_cpfleet(
+        m, schedule_to_plan(inst, res.schedule), val=preset in ("demo", "problem_6")
+    )
+
+
+def test_preset_valid_under_published_domain(reference_dir: Path, validate_binary: Path) -> None:
+    m = load_preset("problem_1", 2)
+    inst = compile_instance(m)
+    res = construct_schedule(inst, allocate(inst).groups)
+    assert_valid_published(m, schedule_to_plan(inst, res.schedule), reference_dir)

@@ -1,0 +1,121 @@
+"""solve(): end to end, infeasibility reasons, the reference problem."""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+from missions import line_mission
+
+from cpfleet.cli import main
+from cpfleet.mission import AUV
+from cpfleet.pddl.problem_reader import read_problem
+from cpfleet.pddl.problem_writer import problem_to_pddl
+from cpfleet.plan.timed_plan import read_plan
+from cpfleet.result import Status
+from cpfleet.solve import solve
+from cpfleet.val import val_check_plan
+
+
+def test_small_mission_end_to_end() -> None:
+    m = line_mission(capacity=40, auvs=2)
+    events = []
+    r = solve(m, time_limit=10, seed=0, workers=1, deterministic=True, progress=events.append)
+    assert r.status in (Status.FEASIBLE, Status.OPTIMAL)
+    assert r.plan is not None and r.plan_valid is True
+    assert r.makespan == float(r.plan.makespan)
+    assert r.lower_bound <= r.plan.makespan
+    assert 0 <= r.gap < 1
+    assert r.total_distance == float(r.plan.total_distance(m))
+    assert r.first_solution_seconds is not None
+    assert events and events[-1].objective == r.makespan
+    report = r.to_dict()
+    for key in (
+        "status",
+        "makespan",
+        "lower_bound",
+        "gap",
+        "total_distance",
+        "solve_seconds",
+        "first_solution_seconds",
+        "goals",
+        "actions",
+        "plan_valid",
+    ):
+        assert key in report
+    assert report["goals"] == len(m.goals) and report["actions"] == len(r.plan)
+    json.loads(r.to_json())
+
+
+def test_capability_nobody_has_is_infeasible() -> None:
+    m = line_mission()
+    m = m.replace(auvs=(AUV("rexrov1", "wp0"),))  # no camera
+    r = solve(m, time_limit=5)
+    assert r.status is Status.INFEASIBLE
+    assert r.plan is None and math.isinf(r.makespan)
+    assert "lacks camera" in (r.reason or "")
+
+
+def test_goal_out_of_battery_reach_is_infeasible() -> None:
+    # a capacity of 20 cannot even fly the 40 m to wp21 and explore (4 + 15.024)
+    m = line_mission(capacity=15)
+    r = solve(m, time_limit=5)
+    assert r.status is Status.INFEASIBLE
+    assert "battery" in (r.reason or "")
+
+
+def test_no_asv_and_not_enough_energy() -> None:
+    m = line_mission(capacity=33, asv=False)
+    r = solve(m, time_limit=5)
+    assert r.status is Status.INFEASIBLE and "no ASV" in (r.reason or "")
+
+
+def test_reference_problem_within_its_can_act(reference_dir: Path, validate_binary: Path) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = read_problem(reference_dir / "icaps2019_problem.pddl")
+    domain = reference_dir / "icaps2019_domain.pddl"
+    r = solve(m, time_limit=10, seed=0, workers=1, deterministic=True, domain=domain)
+    assert r.plan is not None and r.plan_valid is True
+    assert m.can_act is not None
+    for a in r.plan:
+        if a.name == "rexrov_navigate":
+            assert a.args[2] in m.can_act[a.args[0]]
+    verdict = val_check_plan(
+        domain.read_text(), problem_to_pddl(m, flavour="icaps2019"), r.plan_text()
+    )
+    assert verdict.valid, verdict.reason
+
+
+def test_cli_writes_plan_report_and_problem(tmp_path: Path, validate_binary: Path) -> None:
+    plan, report, problem = tmp_path / "p.txt", tmp_path / "r.json", tmp_path / "p.pddl"
+    status = main(
+        [
+            "solve",
+            "demo",
+            "--time-limit",
+            "5",
+            "--workers",
+            "1",
+            "--deterministic",
+            "--plan-out",
+            str(plan),
+            "--report-out",
+            str(report),
+            "--problem-out",
+            str(problem),
+            "--quiet",
+        ]
+    )
+    assert status == 0
+    data = json.loads(report.read_text())
+    assert data["plan_valid"] is True
+    assert float(read_plan(plan).makespan) == data["makespan"]
+    verdict = val_check_plan(
+        (Path(__file__).parents[2] / "pddl" / "cpfleet_domain.pddl").read_text(),
+        problem.read_text(),
+        plan.read_text(),
+    )
+    assert verdict.valid, verdict.reason
