@@ -1,0 +1,7 @@
+from cpfleet.scenarios import load_preset
+from cpfleet.solve import solve
+
+mission = load_preset("demo", robots=2)  # or "problem_1" ... "problem_6" (Table 1)
+result = solve(mission, mode="ga", time_limit=5, seed=0, workers=2)
+print(result.summary())  # status, makespan, proven lower bound, gap, plan validity
+result.write_plan("plan.txt")  # a PDDL2.1 timed plan, checked by cpfleet's checker
