@@ -74,6 +74,13 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--report-out", type=Path, default=None, metavar="FILE.json")
     p.add_argument("--problem-out", type=Path, default=None, metavar="FILE.pddl")
+    p.add_argument(
+        "--plot-out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="write the mission map, Gantt chart and energy/storage profiles to DIR",
+    )
     p.add_argument("--quiet", action="store_true", help="no summary or progress output")
     p.set_defaults(func=run)
 
@@ -143,8 +150,15 @@ def run(args: argparse.Namespace) -> int:
             result.write_plan(args.plan_out)
     if args.report_out is not None:
         args.report_out.write_text(result.to_json() + "\n", encoding="utf-8")
+    plots: list[Path] = []
+    if args.plot_out is not None and result.plan is not None:
+        from cpfleet.plotting import save_solution_plots
+
+        plots = save_solution_plots(mission, result, args.plot_out)
     if not args.quiet:
         _print_summary(result, args)
+        for path in plots:
+            print(f"plot      written to {path}")
     if result.plan is None or result.plan_valid is False:
         return 1
     return 0
