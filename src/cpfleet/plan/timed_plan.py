@@ -6,9 +6,21 @@ A line of a timed plan reads::
 
 Times and durations are kept exact as :class:`fractions.Fraction`, read from
 their decimal text, so a plan written and read back is the same plan.  The
-reader tolerates blank lines, ``;`` comments (including the ``; cost`` lines
-planners emit), ``start:``/``time:`` prefixes, and actions without a duration
-(read as duration 0, for instantaneous actions).
+reader accepts what temporal planners (OPTIC, POPF, TFD, LPG-td, Kairos) print
+and VAL reads:
+
+* blank lines and ``;`` comments, including the ``; Plan found with metric``
+  and ``; cost`` lines planners emit, and comments after an action;
+* a ``Time 0.52`` line (the planner's run time, which VAL's grammar also
+  accepts), which is not part of the plan;
+* ``start:``/``time:`` prefixes, upper-case names, any number of decimals or an
+  exponent (``1.5e2``), and a byte-order mark;
+* LPG-td's ``[D:181.8182; C:0.1000]`` duration-and-cost bracket (the cost is
+  not kept);
+* actions without a duration, read as duration 0 (instantaneous actions).
+
+Any other line is a :class:`~cpfleet.exceptions.PlanFormatError` naming the
+line.
 """
 
 from __future__ import annotations
@@ -49,6 +61,8 @@ def to_fraction(value: Number) -> Fraction:
         return Fraction(value)
     if isinstance(value, float):
         return Fraction(repr(value))
+    if not isinstance(value, str):
+        raise TypeError(f"expected a number, got {value!r}")
     return Fraction(value.strip())
 
 
@@ -241,17 +255,20 @@ class TimedPlan:
         Path(path).write_text(self.to_text(decimals, header), encoding="utf-8")
 
 
+_NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 _LINE_RE = re.compile(
-    r"""^\s*
+    rf"""^\s*
     (?:(?:start|time)\s*:?\s*)?          # optional 'start:' / 'time:' prefix
-    (?P<start>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)
+    (?P<start>{_NUMBER})
     \s*:\s*
     \((?P<body>[^()]*)\)
     \s*
-    (?:\[\s*(?P<dur>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*\])?
+    (?:\[\s*(?:D\s*:\s*)?(?P<dur>{_NUMBER})\s*(?:;\s*C\s*:\s*{_NUMBER}\s*)?\])?
     \s*(?:;.*)?$""",
     re.VERBOSE | re.IGNORECASE,
 )
+#: A ``Time 0.52`` line: the planner's run time (VAL's plan grammar accepts it too).
+_PLANNER_TIME_RE = re.compile(rf"^\s*time\s+{_NUMBER}\s*(?:;.*)?$", re.IGNORECASE)
 
 
 def parse_plan(text: str, source: str = "<string>") -> TimedPlan:
@@ -264,9 +281,10 @@ def parse_plan(text: str, source: str = "<string>") -> TimedPlan:
         the line and what was expected.
     """
     actions: list[TimedAction] = []
+    text = text.removeprefix("\ufeff")
     for lineno, raw in enumerate(text.splitlines(), start=1):
         stripped = raw.strip()
-        if not stripped or stripped.startswith(";"):
+        if not stripped or stripped.startswith(";") or _PLANNER_TIME_RE.match(raw):
             continue
         m = _LINE_RE.match(raw)
         if m is None:
@@ -291,7 +309,7 @@ def read_plan(path: str | Path) -> TimedPlan:
     """Read a timed-plan file (see :func:`parse_plan`)."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise PlanFormatError("file not found", source=p) from None
     except (OSError, UnicodeDecodeError) as exc:
