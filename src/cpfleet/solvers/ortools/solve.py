@@ -1,0 +1,676 @@
+"""Running CP-SAT on the mission model: hints, two phases, progress, outcome.
+
+:func:`solve_cp` is the planner core's entry point.  It
+
+1. checks what can be decided without search (visit groups nobody may
+   perform, a data goal no AUV can serve, visits unreachable even with a full
+   battery), reporting those missions infeasible with the reason;
+2. derives the copy counts (:func:`~cpfleet.solvers.ortools.bounds.copy_counts`),
+   builds the graphs and the model;
+3. with several AUVs, solves each AUV's subproblem
+   (:mod:`~cpfleet.solvers.ortools.decomposition`): with a fixed allocation
+   the largest subproblem bound is a lower bound of the whole mission, and the
+   subproblems' routes side by side replace the hint when they are better;
+4. turns the hint into a complete assignment of every variable
+   (:mod:`~cpfleet.solvers.ortools.assignment`) and uses its makespan as the
+   horizon when it is feasible in the model;
+5. minimises the makespan, then, with the remaining time, the total distance
+   at that makespan (:mod:`~cpfleet.solvers.ortools.objective`);
+6. decodes the schedule, and reports a lower bound valid for the exact times.
+
+Time budget: the subproblems get 40 % of the limit with a fixed allocation
+(20 % when CP-SAT assigns the groups), the makespan phase 85 % of the rest
+unless it finishes earlier, the distance phase what is left.
+
+Determinism
+-----------
+With ``deterministic=True`` CP-SAT runs one worker and the time limit is
+counted in CP-SAT's *deterministic* time, so two runs with the same seed give
+the same schedule; a wall-clock backstop of three times the limit guards
+against a slow machine (see :func:`~cpfleet.solvers.ortools.decomposition.configure`
+for why the interleaved multi-worker search is not used).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import threading
+import time
+from collections.abc import Callable, Collection, Mapping
+from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from typing import Literal
+
+from ortools.sat.python import cp_model
+
+from cpfleet.plan.timed_plan import to_fraction
+from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance
+from cpfleet.planning.schedule import Schedule
+from cpfleet.solvers.ortools.assignment import (
+    Assignment,
+    Visit,
+    assign_schedule,
+    decode_solution,
+    hint_pairs,
+)
+from cpfleet.solvers.ortools.bounds import (
+    CopyCounts,
+    copy_counts,
+    rounding_error,
+    serial_horizon,
+)
+from cpfleet.solvers.ortools.constraints import GATED_FAMILIES
+from cpfleet.solvers.ortools.decomposition import (
+    combined_schedule,
+    run,
+    solve_subproblems,
+    used_time,
+)
+from cpfleet.solvers.ortools.model import BuiltModel, CpModelBuilder
+from cpfleet.solvers.ortools.network import (
+    TICKS_PER_SECOND,
+    Network,
+    build_network,
+)
+from cpfleet.solvers.ortools.objective import minimise_distance
+
+__all__ = [
+    "CpOutcome",
+    "CpStatus",
+    "ProgressEvent",
+    "TracePoint",
+    "build_model",
+    "check_hint",
+    "solve_cp",
+]
+
+CpStatus = Literal["optimal", "feasible", "infeasible", "unknown"]
+
+#: Share of the time limit given to the per-AUV subproblems (several AUVs only),
+#: with a fixed allocation and when CP-SAT chooses who does what.
+DECOMPOSITION_SHARE = 0.4
+DECOMPOSITION_SHARE_JOINT = 0.2
+
+#: Share of the remaining time given to the makespan phase when it does not finish.
+MAKESPAN_SHARE = 0.85
+
+
+@dataclass(frozen=True, slots=True)
+class TracePoint:
+    """The search at one moment: elapsed seconds, best makespan and lower bound (seconds)."""
+
+    seconds: float
+    objective: Fraction | None
+    bound: Fraction
+
+
+@dataclass(frozen=True, slots=True)
+class ProgressEvent:
+    """A progress report for a live progress line.
+
+    Attributes
+    ----------
+    elapsed
+        Seconds since :func:`solve_cp` started.
+    objective
+        Best makespan found (seconds), ``None`` before the first solution.
+    bound
+        Valid lower bound on the makespan (seconds).
+    gap
+        ``(objective - bound) / objective``, ``None`` without a solution.
+    phase
+        1 while minimising the makespan, 2 while minimising the distance.
+    """
+
+    elapsed: float
+    objective: Fraction | None
+    bound: Fraction
+    gap: float | None
+    phase: int = 1
+
+
+@dataclass(frozen=True)
+class CpOutcome:
+    """What CP-SAT made of a mission.
+
+    Attributes
+    ----------
+    status
+        ``"optimal"`` (makespan proven optimal within the model), ``"feasible"``,
+        ``"infeasible"`` or ``"unknown"`` (no solution within the time limit).
+    schedule
+        Steps per AUV in route order with planned starts (seconds), or ``None``.
+    objective_makespan
+        The model's makespan of the schedule (seconds; the exported plan,
+        with exact durations, is never longer).
+    total_distance
+        The schedule's travelled distance (AUV navigations and refuelling
+        legs, exploration circles, ASV navigations).
+    lower_bound
+        A lower bound on the makespan of every schedule within the model's
+        copy counts, valid for exact and exported times (tick rounding
+        subtracted).
+    trace
+        Best makespan and bound over time.
+    first_solution_seconds
+        Seconds to the first solution, ``None`` without one.
+    solve_seconds
+        Total seconds spent.
+    infeasibility_reason
+        Why the mission is infeasible (or why no solution was found).
+    hint_used
+        Whether a hint was given to CP-SAT.
+    hint_feasible
+        Whether the hint satisfied every rule of the model (``None``: no hint).
+    notes
+        Remarks: capped copy counts, hint problems, phase-2 result.
+    """
+
+    status: CpStatus
+    schedule: Schedule | None
+    objective_makespan: Fraction | None
+    total_distance: Fraction | None
+    lower_bound: Fraction
+    trace: list[TracePoint] = field(default_factory=list)
+    first_solution_seconds: float | None = None
+    solve_seconds: float = 0.0
+    infeasibility_reason: str | None = None
+    hint_used: bool = False
+    hint_feasible: bool | None = None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def gap(self) -> float | None:
+        if self.objective_makespan is None or self.objective_makespan <= 0:
+            return None
+        return float((self.objective_makespan - self.lower_bound) / self.objective_makespan)
+
+
+# ---------------------------------------------------------------------------
+# pre-checks
+# ---------------------------------------------------------------------------
+
+
+def _clean_allowed(
+    instance: PlanningInstance, allowed: Mapping[str, Collection[int]]
+) -> tuple[dict[str, list[int]], str | None]:
+    """Allowed groups each AUV can really perform, and a reason when the mission is infeasible."""
+    names = {a.name for a in instance.auvs}
+    unknown = sorted(set(allowed) - names)
+    if unknown:
+        raise ValueError(f"allowed names unknown AUV {unknown[0]!r}")
+    if instance.unassignable:
+        group, why = instance.unassignable[0]
+        return {}, f"no AUV can perform visit group {group.index} ({group.name}): {why}"
+    clean: dict[str, list[int]] = {}
+    dropped: dict[int, list[str]] = {}
+    for vehicle in instance.auvs:
+        a = vehicle.name
+        keep: list[int] = []
+        for g in sorted(set(allowed.get(a, ()))):
+            if not 0 <= g < instance.group_count:
+                raise ValueError(f"allowed names unknown visit group {g} for {a}")
+            option = instance.option(a, g)
+            if option is None:
+                dropped.setdefault(g, []).append(f"{a} cannot perform it")
+                continue
+            if option.energy_required + ENERGY_MARGIN > to_fraction(vehicle.energy_capacity):
+                dropped.setdefault(g, []).append(f"{a}'s battery is too small for it")
+                continue
+            if (
+                option.image_units > vehicle.image_capacity
+                or option.sample_units > vehicle.sample_capacity
+            ):
+                dropped.setdefault(g, []).append(f"{a}'s stores are too small for it")
+                continue
+            keep.append(g)
+        clean[a] = keep
+    covered = {g for gs in clean.values() for g in gs}
+    for group in instance.groups:
+        if group.index not in covered:
+            why = "; ".join(dropped.get(group.index, [])) or "it is allowed to no AUV"
+            return clean, f"visit group {group.index} ({group.name}) cannot be performed: {why}"
+    if instance.needs_transmission:
+        able = False
+        for vehicle in instance.auvs:
+            if not instance.can_transmit(vehicle.name):
+                continue
+            opts = [instance.option(vehicle.name, g) for g in clean[vehicle.name]]
+            img = vehicle.initial_image_data + sum(o.image_units for o in opts if o)
+            smp = vehicle.initial_sample_data + sum(o.sample_units for o in opts if o)
+            if img >= vehicle.image_capacity or smp >= vehicle.sample_capacity:
+                able = True
+        if not able:
+            return clean, (
+                "the data goal needs an AUV at the transmission centre with a full store; "
+                "no AUV may act there with enough units to fill one"
+            )
+    return clean, None
+
+
+def _structural_reason(network: Network) -> str | None:
+    """A visit group no allowed AUV can reach, even with a full battery."""
+    for g, members in sorted(network.groups.items()):
+        if all(not network.auvs[a].incoming(i) for a, i in members):
+            group = network.instance.groups[g]
+            who = ", ".join(a for a, _ in members)
+            return (
+                f"visit group {g} ({group.name}) at {group.waypoint} cannot be reached by "
+                f"{who} (no distance, no rexrov_can_act, or too little energy even with a "
+                "full battery)"
+            )
+    return None
+
+
+# ---------------------------------------------------------------------------
+# search
+# ---------------------------------------------------------------------------
+
+
+class _Observer(cp_model.CpSolverSolutionCallback):
+    """Records the trace and forwards progress events."""
+
+    def __init__(
+        self,
+        t0: float,
+        bound_of: Callable[[float], Fraction],
+        progress: Callable[[ProgressEvent], None] | None,
+        phase: int,
+        trace: list[TracePoint],
+    ) -> None:
+        super().__init__()
+        self.t0 = t0
+        self.bound_of = bound_of
+        self.progress = progress
+        self.phase = phase
+        self.trace = trace
+        self.first: float | None = None
+        self.best: Fraction | None = None
+        self.best_bound = Fraction(0)
+        self.lock = threading.Lock()
+
+    def on_solution_callback(self) -> None:
+        elapsed = time.perf_counter() - self.t0
+        with self.lock:
+            if self.first is None:
+                self.first = elapsed
+            if self.phase == 1:
+                obj = Fraction(round(self.objective_value), TICKS_PER_SECOND)
+                self.best = obj
+                self.best_bound = max(self.best_bound, self.bound_of(self.best_objective_bound))
+                self.trace.append(TracePoint(elapsed, obj, self.best_bound))
+            self._emit(elapsed)
+
+    def on_bound(self, bound: float) -> None:
+        elapsed = time.perf_counter() - self.t0
+        with self.lock:
+            if self.phase != 1:
+                return
+            self.best_bound = max(self.best_bound, self.bound_of(bound))
+            self.trace.append(TracePoint(elapsed, self.best, self.best_bound))
+            self._emit(elapsed)
+
+    def _emit(self, elapsed: float) -> None:
+        if self.progress is None:
+            return
+        gap = None
+        if self.best is not None and self.best > 0:
+            gap = float((self.best - self.best_bound) / self.best)
+        self.progress(ProgressEvent(elapsed, self.best, self.best_bound, gap, self.phase))
+
+
+def build_model(
+    instance: PlanningInstance,
+    allowed: Mapping[str, Collection[int]],
+    hint: Schedule | None = None,
+    *,
+    counts: CopyCounts | None = None,
+    diagnose: bool = False,
+) -> tuple[BuiltModel, Assignment | None]:
+    """Build the model (and the hint's assignment) without solving.
+
+    Raises
+    ------
+    ValueError
+        When the mission fails a pre-check (the message says why).
+    """
+    clean, reason = _clean_allowed(instance, allowed)
+    if reason is not None:
+        raise ValueError(reason)
+    counts = counts or copy_counts(instance, clean, hint)
+    network = build_network(instance, clean, counts.docks, counts.tcs, horizon=0)
+    network = replace(network, horizon=serial_horizon(network))
+    assignment = assign_schedule(network, hint) if hint is not None else None
+    if assignment is not None and assignment.feasible:
+        network = replace(network, horizon=min(network.horizon, assignment.makespan))
+    built = CpModelBuilder(network, diagnose=diagnose).build()
+    return built, assignment
+
+
+def check_hint(
+    instance: PlanningInstance,
+    allowed: Mapping[str, Collection[int]],
+    hint: Schedule,
+    *,
+    time_limit: float = 5.0,
+) -> str:
+    """CP-SAT's status with every variable fixed to the hint's value.
+
+    ``"OPTIMAL"`` (or ``"FEASIBLE"``) means the hint is complete and satisfies
+    the model; ``"INFEASIBLE"`` that it breaks a constraint.
+    """
+    built, assignment = build_model(instance, allowed, hint)
+    assert assignment is not None
+    for var, value in hint_pairs(assignment, built.network, built.variables):
+        built.model.add_hint(var, value)
+    solver = cp_model.CpSolver()
+    solver.parameters.fix_variables_to_their_hinted_value = True
+    solver.parameters.num_workers = 1
+    solver.parameters.max_time_in_seconds = time_limit
+    return str(solver.status_name(solver.solve(built.model)))
+
+
+def _diagnose(network: Network, budget: float, seed: int) -> str:
+    """Families whose rules together make the model infeasible."""
+    built = CpModelBuilder(network, diagnose=True).build()
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = 1
+    solver.parameters.random_seed = seed
+    solver.parameters.max_time_in_seconds = max(budget, 0.1)
+    status = solver.solve(built.model)
+    if status != cp_model.INFEASIBLE:
+        return (
+            "CP-SAT proved the model infeasible; the diagnosis could not single out "
+            "a family of rules in the time left"
+        )
+    core = solver.sufficient_assumptions_for_infeasibility()
+    names = {v.index: family for family, v in built.variables.gates.items()}
+    families = [names[i] for i in core if i in names]
+    if not families:
+        return (
+            "infeasible even without the battery levels, storage, inspection, data and ASV "
+            "rules: no route links the visits, the steps between them being ruled out by "
+            "permissions, distances or the energy a step needs even with a full battery "
+            "(or by too few refuel and transmission copies)"
+        )
+    parts = [f"{f} ({GATED_FAMILIES[f]})" for f in sorted(families)]
+    return "infeasible because of: " + "; ".join(parts)
+
+
+def _total_distance(network: Network, visits: Mapping[str, list[Visit]]) -> Fraction:
+    perimeter = to_fraction(network.instance.mission.constants.circle_perimeter)
+    total = Fraction(0)
+    for auv, seq in visits.items():
+        net = network.auvs[auv]
+        prev = 0
+        for visit in seq:
+            arc = net.arc(prev, visit.node)
+            if arc is not None:
+                total += arc.distance
+            if net.nodes[visit.node].must_navigate_in:
+                total += perimeter
+            prev = visit.node
+    return total
+
+
+def _asv_distance(network: Network, order: list[int]) -> Fraction:
+    if network.asv is None:
+        return Fraction(0)
+    dist = {(a.tail, a.head): a.distance for a in network.asv.arcs}
+    chain = [0, *order]
+    return sum((dist.get(pq, Fraction(0)) for pq in itertools.pairwise(chain)), Fraction(0))
+
+
+def solve_cp(
+    instance: PlanningInstance,
+    *,
+    allowed: Mapping[str, Collection[int]],
+    hint: Schedule | None,
+    time_limit: float,
+    seed: int,
+    workers: int,
+    deterministic: bool,
+    progress: Callable[[ProgressEvent], None] | None = None,
+) -> CpOutcome:
+    """Plan the mission with CP-SAT (see the module docstring).
+
+    Parameters
+    ----------
+    instance
+        The compiled mission.
+    allowed
+        Visit groups each AUV may perform; a group allowed to one AUV is that
+        AUV's, one allowed to several is assigned by CP-SAT.
+    hint
+        A complete schedule to start from (e.g. the constructive heuristic's).
+    time_limit
+        Seconds for both phases together (deterministic seconds when
+        ``deterministic``).
+    seed, workers, deterministic
+        CP-SAT's random seed, number of workers, and whether the run must be
+        reproducible.
+    progress
+        Called with a :class:`ProgressEvent` on every new solution and bound.
+
+    Returns
+    -------
+    CpOutcome
+        Status, schedule, makespan, distance, bound, trace and timings.
+
+    Raises
+    ------
+    ValueError
+        On misuse: unknown AUVs or groups, a non-positive time limit or
+        worker count.
+    """
+    if time_limit <= 0:
+        raise ValueError(f"time_limit must be > 0, got {time_limit}")
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    t0 = time.perf_counter()
+
+    def elapsed() -> float:
+        return time.perf_counter() - t0
+
+    def infeasible(reason: str, **extra: object) -> CpOutcome:
+        return CpOutcome(
+            "infeasible",
+            None,
+            None,
+            None,
+            Fraction(0),
+            solve_seconds=elapsed(),
+            infeasibility_reason=reason,
+            **extra,  # type: ignore[arg-type]
+        )
+
+    clean, reason = _clean_allowed(instance, allowed)
+    if reason is not None:
+        return infeasible(reason)
+    counts = copy_counts(instance, clean, hint)
+    notes = list(counts.notes)
+    network = build_network(instance, clean, counts.docks, counts.tcs, horizon=0)
+    network = replace(network, horizon=serial_horizon(network))
+    reason = _structural_reason(network)
+    if reason is not None:
+        return infeasible(reason)
+    spent = 0.0  # budget used so far (deterministic seconds when deterministic)
+
+    # decomposition: per-AUV subproblems for a bound and a better hint
+    fixed = all(len(m) == 1 for m in network.groups.values())
+    working = [a for a, gs in clean.items() if gs]
+    sub_bound = 0
+    if len(working) > 1:
+        share = DECOMPOSITION_SHARE if fixed else DECOMPOSITION_SHARE_JOINT
+        subs = solve_subproblems(
+            instance,
+            clean,
+            counts,
+            hint,
+            time_limit * share,
+            seed,
+            workers,
+            deterministic,
+        )
+        spent += sum(r.seconds for r in subs) if not deterministic else 0.0
+        if deterministic:
+            spent += time_limit * share
+        if fixed and instance.mission.distance_table is None:
+            # one tick per ASV leg for distances rounded to 4 decimals, which
+            # may break the triangle inequality by a fraction of a tick
+            slack = len(network.asv.copies) if network.asv is not None else 0
+            sub_bound = max(0, max(r.bound for r in subs) - slack)
+        combined = combined_schedule(instance, subs, hint)
+        if combined is not None:
+            candidate = assign_schedule(network, combined)
+            current = assign_schedule(network, hint) if hint is not None else None
+            if candidate.feasible and (
+                current is None or not current.feasible or candidate.makespan < current.makespan
+            ):
+                hint = combined
+                notes.append("hint improved by the per-AUV subproblems")
+
+    assignment = assign_schedule(network, hint) if hint is not None else None
+    hint_feasible: bool | None = None
+    if assignment is not None:
+        hint_feasible = assignment.feasible
+        if assignment.feasible:
+            network = replace(network, horizon=min(network.horizon, assignment.makespan))
+        else:
+            notes.append("hint breaks the model's rules: " + "; ".join(assignment.problems[:3]))
+    built = CpModelBuilder(network, makespan_low=sub_bound).build()
+    err = rounding_error(network)
+    static = built.static_bound
+
+    def bound_of(raw: float) -> Fraction:
+        ticks = max(math.ceil(raw - 1e-6), static)
+        return max(Fraction(0), (Fraction(ticks) - err) / TICKS_PER_SECOND)
+
+    pairs = hint_pairs(assignment, network, built.variables) if assignment is not None else []
+    hint_used = bool(pairs)
+    trace: list[TracePoint] = []
+    observer = _Observer(t0, bound_of, progress, 1, trace)
+    budget1 = max(time_limit - spent, 0.01) * MAKESPAN_SHARE
+    solver, status = run(
+        built, pairs, budget1, seed, workers, deterministic, observer, observer.on_bound
+    )
+    spent += used_time(solver, deterministic)
+    common = {
+        "trace": trace,
+        "hint_used": hint_used,
+        "hint_feasible": hint_feasible,
+        "notes": tuple(notes),
+    }
+
+    if status == cp_model.INFEASIBLE:
+        why = _diagnose(network, min(5.0, max(time_limit - spent, 0.5)), seed)
+        return infeasible(why, **common)
+    if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        why = "no solution within the time limit"
+        if status == cp_model.MODEL_INVALID:
+            why = "CP-SAT rejected the model: " + built.model.validate()
+        if counts.notes:
+            why += " (copy counts were capped: " + "; ".join(counts.notes) + ")"
+        lb = observer.best_bound
+        if status == cp_model.UNKNOWN:
+            lb = max(lb, bound_of(solver.best_objective_bound))
+        if assignment is not None and assignment.feasible:
+            # CP-SAT found nothing in time (e.g. presolve of a big model): the
+            # hint is a solution of the model, return it rather than nothing
+            hinted = {var.index: value for var, value in pairs}
+            schedule, visits = decode_solution(
+                network, built.variables, lambda var: hinted[var.index]
+            )
+            makespan = assignment.makespan
+            distance = _total_distance(network, visits) + _asv_distance(
+                network, assignment.asv_order
+            )
+            notes.append("CP-SAT found no solution in time; the hint is returned")
+            lb = min(lb, Fraction(makespan, TICKS_PER_SECOND))
+            trace.append(TracePoint(elapsed(), Fraction(makespan, TICKS_PER_SECOND), lb))
+            return CpOutcome(
+                "feasible",
+                schedule,
+                Fraction(makespan, TICKS_PER_SECOND),
+                distance,
+                lb,
+                trace=trace,
+                first_solution_seconds=elapsed(),
+                solve_seconds=elapsed(),
+                hint_used=hint_used,
+                hint_feasible=hint_feasible,
+                notes=tuple(notes),
+            )
+        return CpOutcome(
+            "unknown",
+            None,
+            None,
+            None,
+            lb,
+            first_solution_seconds=None,
+            solve_seconds=elapsed(),
+            infeasibility_reason=why,
+            **common,  # type: ignore[arg-type]
+        )
+
+    optimal = status == cp_model.OPTIMAL
+    makespan = int(solver.value(built.variables.makespan))
+    raw_bound = float(makespan) if optimal else solver.best_objective_bound
+    lower = max(bound_of(raw_bound), observer.best_bound)
+    lower = min(lower, Fraction(makespan, TICKS_PER_SECOND))
+    trace.append(TracePoint(elapsed(), Fraction(makespan, TICKS_PER_SECOND), lower))
+    schedule, visits = decode_solution(network, built.variables, lambda v: int(solver.value(v)))
+    asv_order = _asv_order(built, solver)
+    first = observer.first
+
+    # phase 2: total distance at this makespan
+    remaining = time_limit - spent
+    if remaining > 0.05:
+        model = built.model
+        all_vars = [
+            model.get_int_var_from_proto_index(i) for i in range(len(model.proto.variables))
+        ]
+        values = [(v, int(solver.value(v))) for v in all_vars]
+        minimise_distance(model, network, built.variables, makespan)
+        observer2 = _Observer(t0, bound_of, progress, 2, trace)
+        observer2.best = Fraction(makespan, TICKS_PER_SECOND)
+        observer2.best_bound = lower
+        solver2, status2 = run(built, values, remaining, seed, workers, deterministic, observer2)
+        if status2 in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+            schedule, visits = decode_solution(
+                network, built.variables, lambda v: int(solver2.value(v))
+            )
+            asv_order = _asv_order(built, solver2)
+            if status2 == cp_model.OPTIMAL:
+                notes.append("total distance optimal at this makespan")
+        else:
+            notes.append("distance phase found no solution; keeping the makespan phase's")
+    distance = _total_distance(network, visits) + _asv_distance(network, asv_order)
+    return CpOutcome(
+        "optimal" if optimal else "feasible",
+        schedule,
+        Fraction(makespan, TICKS_PER_SECOND),
+        distance,
+        lower,
+        trace=trace,
+        first_solution_seconds=first,
+        solve_seconds=elapsed(),
+        hint_used=hint_used,
+        hint_feasible=hint_feasible,
+        notes=tuple(notes),
+    )
+
+
+def _asv_order(built: BuiltModel, solver: cp_model.CpSolver) -> list[int]:
+    """ASV nodes in service order."""
+    asv = built.variables.asv
+    if asv is None:
+        return []
+    succ = {t: h for (t, h), lit in asv.arcs.items() if solver.value(lit)}
+    order: list[int] = []
+    cur = succ.get(0, 0)
+    while cur != 0 and len(order) <= len(succ):
+        order.append(cur)
+        cur = succ.get(cur, 0)
+    return order

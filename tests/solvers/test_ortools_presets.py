@@ -1,0 +1,99 @@
+"""The CP-SAT model on the bundled presets, hinted by the constructive heuristic."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tiny import assert_plan_valid
+
+from cpfleet.planning.allocation import allocate
+from cpfleet.planning.export import export_schedule
+from cpfleet.planning.heuristic import construct_schedule
+from cpfleet.planning.instance import compile_instance
+from cpfleet.planning.routes import coverage_problems
+from cpfleet.scenarios import load_preset
+from cpfleet.solvers.ortools import check_hint, solve_cp
+from cpfleet.solvers.ortools.bounds import copy_counts
+from cpfleet.solvers.ortools.decomposition import solve_subproblems
+
+
+def test_demo_hint_check_and_joint_mode(validate_binary: Path) -> None:
+    mission = load_preset("demo")
+    inst = compile_instance(mission)
+    hint = construct_schedule(inst, allocate(inst, seed=0).groups)
+    ga = hint.schedule.allocation()
+    assert check_hint(inst, ga, hint.schedule) == "OPTIMAL"
+    joint = {
+        a.name: [g.index for g in inst.groups if inst.option(a.name, g.index)] for a in inst.auvs
+    }
+    assert check_hint(inst, joint, hint.schedule) == "OPTIMAL"
+    out = solve_cp(
+        inst,
+        allowed=joint,
+        hint=hint.schedule,
+        time_limit=3.0,
+        seed=0,
+        workers=1,
+        deterministic=True,
+    )
+    assert out.status in ("optimal", "feasible") and out.schedule is not None
+    assert coverage_problems(inst, out.schedule) == []
+    ex = export_schedule(inst, out.schedule)
+    assert ex.makespan <= hint.makespan
+    assert out.lower_bound <= ex.makespan
+    assert_plan_valid(mission, ex.plan)
+
+
+def test_problem_1_allocation_is_proven_optimal_by_decomposition(validate_binary: Path) -> None:
+    mission = load_preset("problem_1", 3)
+    inst = compile_instance(mission)
+    hint = construct_schedule(inst, allocate(inst, seed=0).groups)
+    allowed = hint.schedule.allocation()
+    subs = solve_subproblems(
+        inst, allowed, copy_counts(inst, allowed, hint.schedule), hint.schedule, 2.0, 0, 1, True
+    )
+    assert all(r.optimal for r in subs)
+    out = solve_cp(
+        inst,
+        allowed=allowed,
+        hint=hint.schedule,
+        time_limit=6.0,
+        seed=0,
+        workers=1,
+        deterministic=True,
+    )
+    assert out.status == "optimal" and out.schedule is not None
+    assert out.objective_makespan is not None
+    # the decomposition bound is the critical AUV's optimum, minus tick rounding
+    best = max(r.makespan or 0 for r in subs)
+    assert abs(out.objective_makespan * 1000 - best) <= 1
+    ex = export_schedule(inst, out.schedule)
+    assert out.lower_bound <= ex.makespan <= out.objective_makespan
+    assert ex.makespan - out.lower_bound < 1
+    assert_plan_valid(mission, ex.plan)
+
+
+def test_hint_is_returned_when_cp_sat_finds_nothing_in_time(validate_binary: Path) -> None:
+    mission = load_preset("problem_1", 3)
+    inst = compile_instance(mission)
+    hint = construct_schedule(inst, allocate(inst, seed=0).groups)
+    joint = {
+        a.name: [g.index for g in inst.groups if inst.option(a.name, g.index)] for a in inst.auvs
+    }
+    # far too little (deterministic) time to get through presolve
+    out = solve_cp(
+        inst,
+        allowed=joint,
+        hint=hint.schedule,
+        time_limit=0.02,
+        seed=0,
+        workers=1,
+        deterministic=True,
+    )
+    assert out.status == "feasible" and out.schedule is not None
+    assert "the hint is returned" in " ".join(out.notes)
+    assert out.schedule.allocation() == hint.schedule.allocation()
+    ex = export_schedule(inst, out.schedule)
+    assert ex.makespan == hint.makespan
+    assert out.lower_bound <= ex.makespan
+    assert_plan_valid(mission, ex.plan)
