@@ -479,7 +479,10 @@ class _Checker:
             else ("this end" if event.phase == _END else "this action")
         )
         for other in others:
-            if other.step is event.step:
+            # A durative action's own start and end interfere like any two
+            # happenings (VAL agrees): a zero-length action whose end undoes
+            # what its start required is a mutex violation.
+            if other is event or (other.step is event.step and not event.step.durative):
                 continue
             reason = interference(self.footprint(other), fp, other.describe(), this)
             if reason is None:

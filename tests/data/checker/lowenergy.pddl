@@ -40,6 +40,7 @@
     (= (distance wp22 wp20) 30)
     (= (distance wp21 wp11) 8)
     (= (distance wp22 wp11) 5)
+    (= (distance wp0 wp0) 0)
     (= (distance wp11 wp21) 8)
     (= (robot_surface_energy_capacity wamv1) 100)
     (= (robot_surface_consumption_rate wamv1) 0.5)
