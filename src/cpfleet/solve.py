@@ -27,6 +27,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Collection, Mapping
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Literal
@@ -36,10 +37,10 @@ import numpy as np
 from cpfleet.exceptions import CpfleetInputError
 from cpfleet.mission import Mission
 from cpfleet.plan.timed_plan import TimedPlan
-from cpfleet.planning.allocation import allocate
+from cpfleet.planning.allocation import Allocation, allocate
 from cpfleet.planning.diagnosis import diagnose
 from cpfleet.planning.export import Export, ScheduleError, export_schedule
-from cpfleet.planning.heuristic import HeuristicError, construct_schedule
+from cpfleet.planning.heuristic import HeuristicError, construct_schedule, hint_schedule
 from cpfleet.planning.instance import PlanningInstance, compile_instance
 from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
@@ -203,12 +204,131 @@ def _check(domain: Path, problem_text: str, plan: TimedPlan) -> tuple[bool | Non
     return bool(result.valid), None if result.valid else result.report(10)
 
 
+def _trace_point(point: Any) -> tuple[float, float | None, float]:
+    """``(seconds, objective, bound)`` of a CP-SAT trace point (an object or a triple)."""
+    if hasattr(point, "seconds"):
+        objective = getattr(point, "objective", None)
+        return (
+            float(point.seconds),
+            None if objective is None else float(objective),
+            float(getattr(point, "bound", 0.0)),
+        )
+    seconds, objective, bound = point
+    return float(seconds), None if objective is None else float(objective), float(bound)
+
+
 def _event_value(event: Any, *names: str) -> float | None:
     for name in names:
         value = getattr(event, name, None)
         if value is not None:
             return float(value)
     return None
+
+
+# ---------------------------------------------------------------------------
+# the heuristic's schedules, with and without a warm start
+# ---------------------------------------------------------------------------
+
+#: Share of ``time_limit`` the constructive heuristic may use (the rest is CP-SAT's).
+_HEURISTIC_SHARE = 0.5
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    makespan: Fraction
+    schedule: Schedule
+    export: Export
+    assignment: dict[str, set[int]]
+    hinted: bool = False
+
+
+def _complete(
+    instance: PlanningInstance, schedule: Schedule, hinted: bool = False
+) -> _Candidate | None:
+    """``schedule`` exported, when its routes are valid and it covers the goals."""
+    if coverage_problems(instance, schedule):
+        return None
+    try:
+        exported = export_schedule(instance, schedule)
+    except ScheduleError:
+        return None
+    timed = exported.timed_schedule(schedule)
+    return _Candidate(
+        exported.makespan,
+        timed,
+        exported,
+        {a: set(g) for a, g in schedule.allocation().items()},
+        hinted,
+    )
+
+
+def _hinted_assignment(
+    instance: PlanningInstance, hinted: Schedule, allocation: Mapping[str, Collection[int]]
+) -> dict[str, set[int]]:
+    """Visit groups per AUV: the hint's owner when it can do the group, else the allocation's."""
+    owner: dict[int, str] = {}
+    for auv, groups in allocation.items():
+        for g in groups:
+            owner[g] = auv
+    for auv, groups in hinted.allocation().items():
+        for g in groups:
+            if instance.option(auv, g) is not None:
+                owner[g] = auv
+    out: dict[str, set[int]] = {a.name: set() for a in instance.auvs}
+    for g, auv in owner.items():
+        out[auv].add(g)
+    return out
+
+
+def _heuristic_candidates(
+    instance: PlanningInstance,
+    allocation: Mapping[str, Collection[int]],
+    hint: TimedPlan | Schedule | None,
+    remaining: Callable[[], float],
+    reasons: list[str],
+) -> list[_Candidate]:
+    """The heuristic's complete schedules: the hint as it is, hinted, and from ``allocation``.
+
+    With a hint, its steps that apply to ``instance`` (:func:`hint_schedule`)
+    are taken as they are when they make a complete valid schedule, and its
+    visit orders start a construction over the hint's assignment (groups it
+    lacks go where ``allocation`` puts them).  The plain construction from
+    ``allocation`` follows while ``remaining()`` seconds are left (always
+    without a hint).  Failures are appended to ``reasons``.
+    """
+    out: list[_Candidate] = []
+    if hint is not None:
+        hinted = hint_schedule(instance, hint)
+        direct = _complete(instance, hinted, True)
+        if direct is not None:
+            out.append(direct)
+        try:
+            found = construct_schedule(
+                instance,
+                _hinted_assignment(instance, hinted, allocation),
+                time_limit=max(0.0, remaining()),
+                orders=hinted.allocation(),
+            )
+            candidate = _complete(instance, found.schedule, True)
+            if candidate is not None:
+                out.append(candidate)
+        except HeuristicError as exc:
+            reasons.append(f"heuristic from the hint: {exc}")
+        if out and remaining() <= 0:
+            return out
+    try:
+        found = construct_schedule(instance, allocation, time_limit=max(0.0, remaining()))
+        problems = coverage_problems(instance, found.schedule)
+        if problems:
+            raise ScheduleError("; ".join(problems))
+        candidate = _complete(instance, found.schedule)
+        if candidate is None:
+            raise ScheduleError("the heuristic's schedule cannot be exported")
+        out.append(candidate)
+    except (HeuristicError, ScheduleError) as exc:
+        if not out:
+            reasons.append(f"heuristic: {exc}")
+    return out
 
 
 # ---------------------------------------------------------------------------
@@ -227,6 +347,7 @@ def solve(
     *,
     domain: str | Path | None = None,
     check: bool = True,
+    hint: TimedPlan | Schedule | None = None,
 ) -> Result:
     """Plan ``mission`` and return the best plan found within ``time_limit``.
 
@@ -255,6 +376,13 @@ def solve(
         an ``icaps2019`` problem).
     check
         Check the returned plan with cpfleet's checker.
+    hint
+        A warm start: a plan or schedule of this mission or of a version of
+        it (e.g. the rest of an old plan after replanning; goals it has that
+        the mission lacks are ignored, goals it lacks are added).  Its visit
+        orders start the heuristic, which repairs its refuels and
+        transmissions; the best complete schedule (the hint itself when it is
+        valid as it is) is CP-SAT's hint, so a valid hint is never worsened.
 
     Returns
     -------
@@ -302,17 +430,9 @@ def solve(
         )
 
     allocation = allocate(instance, seed=seed)
-    if mode == "ga":
-        allowed: dict[str, tuple[int, ...]] = allocation.allowed()
-    else:
-        allowed = {
-            a.name: tuple(g.index for g in instance.groups if instance.option(a.name, g.index))
-            for a in instance.auvs
-        }
-    bound = simple_lower_bound(instance, allowed)
     trace: list[TracePoint] = []
     best_objective = math.inf
-    best_bound = float(bound)
+    best_bound = 0.0
 
     def report(phase: str, objective: float | None, new_bound: float | None) -> None:
         nonlocal best_objective, best_bound
@@ -332,19 +452,36 @@ def solve(
     candidates: list[tuple[Fraction, str, Schedule, Export]] = []
     first_solution: float | None = None
     heuristic_schedule: Schedule | None = None
-    try:
-        found = construct_schedule(instance, allocation.groups)
-        problems = coverage_problems(instance, found.schedule)
-        if problems:
-            raise ScheduleError("; ".join(problems))
-        heuristic_schedule = found.schedule
-        exported = export_schedule(instance, found.schedule)
-        candidates.append((exported.makespan, "heuristic", found.schedule, exported))
+    budget_end = elapsed() + _HEURISTIC_SHARE * time_limit
+    found = _heuristic_candidates(
+        instance, allocation.groups, hint, lambda: budget_end - elapsed(), reasons
+    )
+    if found:
         first_solution = elapsed()
-        report("heuristic", float(exported.makespan), float(bound))
-    except (HeuristicError, ScheduleError) as exc:
-        reasons.append(f"heuristic: {exc}")
-        report("heuristic", None, float(bound))
+        candidates.extend((c.makespan, "heuristic", c.schedule, c.export) for c in found)
+        best_found = min(found, key=lambda c: c.makespan)
+        heuristic_schedule = best_found.schedule
+        if best_found.hinted:
+            # CP-SAT's ga mode keeps each group on the hinted schedule's AUV
+            allocation = Allocation(
+                groups={a: tuple(sorted(g)) for a, g in best_found.assignment.items()},
+                unassigned=allocation.unassigned,
+            )
+    if mode == "ga":
+        allowed: dict[str, tuple[int, ...]] = allocation.allowed()
+    else:
+        allowed = {
+            a.name: tuple(g.index for g in instance.groups if instance.option(a.name, g.index))
+            for a in instance.auvs
+        }
+    bound = simple_lower_bound(instance, allowed)
+    best_bound = float(bound)
+    best_heuristic = min((c[0] for c in candidates), default=None)
+    report(
+        "heuristic",
+        float(best_heuristic) if best_heuristic is not None else None,
+        float(bound),
+    )
 
     cp_status: str | None = None
     cp_bound = Fraction(0)
@@ -391,7 +528,8 @@ def solve(
         elif outcome.infeasibility_reason:
             reasons.append(str(outcome.infeasibility_reason))
         if not live[0]:
-            for seconds, objective, cp_point_bound in getattr(outcome, "trace", ()) or ():
+            for point in getattr(outcome, "trace", ()) or ():
+                seconds, objective, cp_point_bound = _trace_point(point)
                 value = float(objective) if objective is not None else math.inf
                 if value < best_objective or float(cp_point_bound) > best_bound:
                     best_objective = min(best_objective, value)

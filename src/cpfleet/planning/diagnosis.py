@@ -17,6 +17,13 @@ transmissions), so a solver need not run.
   nor reach any refuel (the refuel window ``d * rate <= e <= threshold * C``
   needs the energy burnt down first, which is checked only as far as the
   start's own dock);
+* an AUV *stranded* at its start: it cannot take any first step of a route.
+  Its energy is above the refuel bound (or no refuel is possible from there)
+  and too low to reach and perform any visit it could do, and it cannot
+  transmit there and then.  A cpfleet route has no pure navigations to burn
+  energy down to the refuel bound, so such an AUV can do nothing, and only
+  the other AUVs count for its goals (a replanning state with a high
+  observed consumption rate can be such a state);
 * a data goal without a transmission centre the AUVs may act at, or with no
   AUV able to fill a store exactly (a send needs a full store), counting the
   data every goal it can perform would add;
@@ -33,7 +40,7 @@ from fractions import Fraction
 from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, VisitGroup
 
-__all__ = ["Diagnosis", "Finding", "diagnose"]
+__all__ = ["Diagnosis", "Finding", "diagnose", "stranded_reason"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,7 +50,8 @@ class Finding:
     Attributes
     ----------
     kind
-        A short tag (``"unassignable"``, ``"unreachable"``, ``"data"``, ``"energy"``).
+        A short tag (``"unassignable"``, ``"unreachable"``, ``"stranded"``, ``"data"``,
+        ``"energy"``).
     message
         A sentence naming the goal, vehicle and numbers.
     definite
@@ -76,8 +84,93 @@ class Diagnosis:
         return "; ".join(msgs) if msgs else None
 
 
-def _reachable(instance: PlanningInstance, auv: str, group: VisitGroup) -> tuple[bool, str]:
-    """Whether ``auv`` can reach and perform ``group`` with its battery; else why not."""
+def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
+    """Why ``auv`` cannot take any first step of a route (``None`` when it can).
+
+    The first step of a route is one of: a refuel from the start, which needs
+    ``d(start, dock) * rate + m <= e0 <= threshold * capacity - m``; a visit
+    of a group the AUV can do, reached by a navigation
+    (``e0 >= d * rate + reserve + m`` and ``e0 - d * rate >= energy_required + m``)
+    or at the start itself (no exploration there: the start is not
+    inspected); or a transmission of a store that is full at the start.
+    """
+    mission = instance.mission
+    v = mission.auv(auv)
+    assert v.initial_energy is not None
+    e0 = to_fraction(v.initial_energy)
+    m = ENERGY_MARGIN
+    start = v.start
+    top = instance.refuel_max_energy(auv)
+    dock = instance.refuel_dock(auv, start)
+    if dock is not None and instance.refuel_min_energy(auv, start, dock) + m <= e0 <= top - m:
+        return None
+    best_need: tuple[Fraction, str] | None = None
+
+    def arrive(wp: str, required: Fraction) -> Fraction | None:
+        """Least energy at the start that reaches ``wp`` with ``required`` left."""
+        if wp == start:
+            return required + m
+        if not instance.can_navigate(auv, start, wp):
+            return None
+        return max(
+            instance.nav_min_energy(auv, start, wp) + m,
+            instance.nav_energy(auv, start, wp) + required + m,
+        )
+
+    for option in instance.options.get(auv, ()):
+        if option.waypoint == start and option.must_navigate_in:
+            continue
+        need = arrive(option.waypoint, option.energy_required)
+        if need is None:
+            continue
+        if e0 >= need:
+            return None
+        if best_need is None or (need, option.group.name) < best_need:
+            best_need = (need, option.group.name)
+    tc = instance.transmission_centre
+    full_i = v.initial_image_data == v.image_capacity
+    full_s = v.initial_sample_data == v.sample_capacity
+    if tc is not None and instance.can_transmit(auv):
+        for image, sample in ((True, False), (False, True)):
+            if (image and not full_i) or (sample and not full_s):
+                continue
+            required, _ = instance.transmit_energy(auv, image, sample)
+            need = arrive(tc, required)
+            if need is not None and e0 >= need:
+                return None
+    if dock is None:
+        refuel = f"cannot refuel from {start}"
+    elif e0 > top - m:
+        refuel = (
+            f"is above the refuel bound {float(top):.4g} ({mission.constants.refuel_threshold:g} "
+            "of its capacity)"
+        )
+    else:
+        refuel = (
+            f"is too little to reach the dock {dock} "
+            f"({float(instance.refuel_min_energy(auv, start, dock)):.4g})"
+        )
+    nearest = (
+        f"; the cheapest visit, {best_need[1]}, needs {float(best_need[0]):.4g} when leaving"
+        if best_need is not None
+        else ""
+    )
+    return (
+        f"{auv} is stranded at {start} with energy {float(e0):.4g}, which {refuel}, and it "
+        f"can reach no visit it could perform{nearest}; a route has no pure navigations to "
+        "burn energy, so it can take no first step"
+    )
+
+
+def _reachable(
+    instance: PlanningInstance, auv: str, group: VisitGroup, stuck: str | None = None
+) -> tuple[bool, str]:
+    """Whether ``auv`` can reach and perform ``group`` with its battery; else why not.
+
+    ``stuck`` is :func:`stranded_reason` of the AUV, when known: a stranded
+    AUV reaches nothing, but when even a full charge would not do, that
+    (state-independent) reason is given instead.
+    """
     option = instance.option(auv, group.index)
     assert option is not None
     mission = instance.mission
@@ -96,7 +189,7 @@ def _reachable(instance: PlanningInstance, auv: str, group: VisitGroup) -> tuple
             return False
         return energy - instance.nav_energy(auv, frm, wp) >= option.energy_required + m
 
-    if fits(v.start, to_fraction(v.initial_energy)):
+    if stuck is None and fits(v.start, to_fraction(v.initial_energy)):
         return True, ""
     full = instance.energy_after_refuel(auv)
     docks = []
@@ -105,7 +198,7 @@ def _reachable(instance: PlanningInstance, auv: str, group: VisitGroup) -> tuple
             if mission.may_act(auv, dock):
                 docks.append(dock)
                 if fits(dock, full):
-                    return True, ""
+                    return (True, "") if stuck is None else (False, stuck)
     far = min(
         (instance.distance(d, wp) for d in [v.start, *docks] if mission.has_distance(d, wp)),
         default=None,
@@ -134,17 +227,27 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                 groups=(group.index,),
             )
         )
+    stranded = {a.name: stranded_reason(instance, a.name) for a in instance.auvs}
     for group in instance.groups:
         candidates = instance.candidates(group.index)
         if not candidates:
             continue
         reasons = []
         for auv in candidates:
-            ok, why = _reachable(instance, auv, group)
+            ok, why = _reachable(instance, auv, group, stranded[auv])
             if ok:
                 break
             reasons.append(why)
         else:
+            if all(why in stranded.values() for why in reasons):
+                findings.append(
+                    Finding(
+                        "stranded",
+                        f"every AUV able to perform {group.name} is stranded: {'; '.join(reasons)}",
+                        groups=(group.index,),
+                    )
+                )
+                continue
             findings.append(
                 Finding(
                     "unreachable",
@@ -215,6 +318,16 @@ def _data_findings(instance: PlanningInstance) -> list[Finding]:
         return [
             Finding("data", f"the data goal needs an AUV that may act at the TC {tc}; none may")
         ]
+    stuck = {a: why for a in senders if (why := stranded_reason(instance, a)) is not None}
+    if len(stuck) == len(senders):
+        return [
+            Finding(
+                "data",
+                "the data goal needs a send, and every AUV that may act at the TC is stranded: "
+                + "; ".join(stuck.values()),
+            )
+        ]
+    senders = [a for a in senders if a not in stuck]
     for auv in senders:
         v = mission.auv(auv)
         for cap, start, attr in (

@@ -5,15 +5,16 @@ For every AUV and its assigned visit groups the heuristic
 1. **orders** the visits: nearest neighbour from the AUV's start on navigation
    times, improved by 2-opt and or-opt moves on the open path; alternative
    orders (visits grouped by refuelling dock, the reversed tail) are tried as
-   well, since the refuel window may fall better in one of them;
+   well, since the refuel window may fall better in one of them.  A preferred
+   order (a warm start, e.g. the rest of an old plan) is tried first, with the
+   groups it does not mention inserted where they lengthen it least;
 2. **inserts stations** into the order by dynamic programming over the gaps
    between visits.  In each gap the AUV may transmit (``T``), refuel (``R``),
    or both in either order.  The state after visit ``k`` is the energy left,
-   the elapsed time and which full stores were sent; a state dominates another
-   with at least the energy in no more time (a Pareto front per gap and flag
-   combination).  The rules are the domain's: a refuel only from a waypoint
-   with a dock, with ``d * rate + m <= e <= threshold * capacity - m`` (so the
-   route must burn energy down before refuelling), a navigation needs
+   the elapsed time and which full stores were sent.  The rules are the
+   domain's: a refuel only from a waypoint with a dock, with
+   ``d * rate + m <= e <= threshold * capacity - m`` (so the route must burn
+   energy down before refuelling), a navigation needs
    ``d * rate + reserve + m``, a visit its ``energy_required + m``; a store
    must be sent exactly when full and before more data of its kind are taken.
    The store levels along a fixed order are forced (a send empties a full
@@ -25,6 +26,32 @@ For every AUV and its assigned visit groups the heuristic
    serve whoever can start first), so the planned start times include the
    waits for the ASV and the channel.
 
+Dominance in the dynamic programme
+----------------------------------
+More energy is not always better: the refuel needs ``e <= threshold *
+capacity``.  A state with more energy in no more time dominates another only
+when its energy is itself within the refuel bound (then every later energy of
+it is too); above the bound, a state with less energy may be the only one
+that can refuel before a long leg (the *dead zone* between the refuel bound
+and the energy the next leg needs), so such states are kept side by side.
+
+Order repair
+------------
+When every candidate order fails, the order is repaired at the first visit
+the programme cannot reach (:func:`_reorder`): a nearby later visit is tried
+first there, or that visit later, or an earlier visit postponed to the end,
+keeping the move that gets furthest.  This finds routes for AUVs whose energy
+sits between the refuel bound and the needs of the next leg (e.g. replanning
+states with a high observed consumption rate).  At the end of a route a
+refuel is allowed just before the final send, when only that leaves energy
+for the trip to the transmission centre.
+
+Time budget
+-----------
+With a ``time_limit``, once the budget is spent the remaining routes are
+planned with their first candidate order only and without improvement moves,
+so a complete schedule is still returned as soon as one is found.
+
 Every route is verified exactly with :func:`~cpfleet.planning.routes.evaluate_route`.
 Groups an AUV cannot fit (energy, storage) are moved to another capable AUV;
 when none can take them the heuristic fails with the reason.
@@ -33,27 +60,38 @@ when none can take them the heuristic fails with the reason.
 from __future__ import annotations
 
 import time
+from bisect import bisect_left
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
 from cpfleet.exceptions import CpfleetError
+from cpfleet.mission import GoalKind
+from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning.export import export_schedule
 from cpfleet.planning.instance import (
     ENERGY_MARGIN,
     SEPARATION,
     PlanningInstance,
+    StepKind,
     VisitOption,
 )
 from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Schedule, Step
 
-__all__ = ["HeuristicError", "HeuristicResult", "construct_schedule", "order_visits"]
+__all__ = [
+    "HeuristicError",
+    "HeuristicResult",
+    "construct_schedule",
+    "hint_schedule",
+    "order_visits",
+]
 
 #: Margin used by the floating-point dynamic programme; routes are re-checked exactly.
 _FLOAT_MARGIN = float(ENERGY_MARGIN) * 4
 _SEP = float(SEPARATION)
 _FRONT_LIMIT = 16
+_UNREACHABLE = 1e12
 
 
 class HeuristicError(CpfleetError):
@@ -74,12 +112,16 @@ class HeuristicResult:
         Wall-clock time spent.
     moved
         Visit groups moved away from the AUV they were assigned to.
+    budget_exhausted
+        Whether the time budget ran out before the construction ended (the
+        rest was then planned with the first candidate order only).
     """
 
     schedule: Schedule
     makespan: Fraction
     seconds: float
     moved: tuple[int, ...] = ()
+    budget_exhausted: bool = False
 
 
 # ---------------------------------------------------------------------------
@@ -88,7 +130,7 @@ class HeuristicResult:
 
 
 class _Vehicle:
-    """Floating-point travel data of one AUV (cached per leg)."""
+    """Floating-point travel data of one AUV (cached per leg and per visit)."""
 
     def __init__(self, instance: PlanningInstance, auv: str) -> None:
         self.instance = instance
@@ -109,33 +151,97 @@ class _Vehicle:
         self.sample0 = v.initial_sample_data
         self.tc = instance.transmission_centre if instance.can_transmit(auv) else None
         self._leg: dict[tuple[str, str], tuple[float, float] | None] = {}
-        self._dock: dict[str, str | None] = {}
+        self._time: dict[tuple[str, str], float] = {}
+        self._refuel: dict[str, tuple[str, float, float] | None] = {}
+        self._visit: dict[int, tuple[float, float, float]] = {}
 
     def leg(self, a: str, b: str) -> tuple[float, float] | None:
         """``(time, energy)`` of navigating ``a -> b``, ``None`` when impossible."""
         key = (a, b)
-        if key not in self._leg:
-            inst = self.instance
-            if a == b:
-                self._leg[key] = (0.0, 0.0)
-            elif not inst.can_navigate(self.name, a, b):
-                self._leg[key] = None
-            else:
-                d = float(inst.distance(a, b))
-                self._leg[key] = (
-                    float(inst.nav_duration(self.name, a, b)) + _SEP,
-                    d * self.rate,
-                )
-        return self._leg[key]
-
-    def dock(self, p: str) -> str | None:
-        if p not in self._dock:
-            self._dock[p] = self.instance.refuel_dock(self.name, p)
-        return self._dock[p]
+        try:
+            return self._leg[key]
+        except KeyError:
+            pass
+        inst = self.instance
+        value: tuple[float, float] | None
+        if a == b:
+            value = (0.0, 0.0)
+        elif not inst.can_navigate(self.name, a, b):
+            value = None
+        else:
+            d = float(inst.distance(a, b))
+            value = (float(inst.nav_duration(self.name, a, b)) + _SEP, d * self.rate)
+        self._leg[key] = value
+        return value
 
     def travel_time(self, a: str, b: str) -> float:
-        leg = self.leg(a, b)
-        return leg[0] if leg is not None else 1e12
+        key = (a, b)
+        t = self._time.get(key)
+        if t is None:
+            leg = self.leg(a, b)
+            t = leg[0] if leg is not None else _UNREACHABLE
+            self._time[key] = t
+        return t
+
+    def refuel(self, p: str) -> tuple[str, float, float] | None:
+        """``(dock, least energy at the start, duration incl. undock)`` of a refuel from ``p``."""
+        try:
+            return self._refuel[p]
+        except KeyError:
+            pass
+        inst = self.instance
+        dock = inst.refuel_dock(self.name, p)
+        value: tuple[str, float, float] | None = None
+        if dock is not None:
+            d = float(inst.distance(p, dock))
+            duration = float(inst.refuel_duration(self.name, p, dock)) + _SEP
+            value = (dock, d * self.rate, duration + self.undock)
+        self._refuel[p] = value
+        return value
+
+    def visit(self, option: VisitOption) -> tuple[float, float, float]:
+        """``(energy required, energy used, time)`` of a visit, in floating point."""
+        key = option.group.index
+        cached = self._visit.get(key)
+        if cached is None:
+            cached = (
+                float(option.energy_required),
+                float(option.energy_used),
+                float(option.duration) + _SEP * len(option.actions),
+            )
+            self._visit[key] = cached
+        return cached
+
+
+@dataclass(frozen=True)
+class _Route:
+    steps: tuple[Step, ...]
+    estimate: float
+
+
+class _Search:
+    """What one construction shares: per-AUV data, planned routes and the budget."""
+
+    def __init__(self, instance: PlanningInstance, time_limit: float | None) -> None:
+        self.instance = instance
+        self.deadline = None if time_limit is None else time.perf_counter() + time_limit
+        self.exhausted = False
+        self._vehicles: dict[str, _Vehicle] = {}
+        self._routes: dict[tuple[str, frozenset[int], bool, tuple[int, ...]], _Route | None] = {}
+
+    def vehicle(self, auv: str) -> _Vehicle:
+        v = self._vehicles.get(auv)
+        if v is None:
+            v = _Vehicle(self.instance, auv)
+            self._vehicles[auv] = v
+        return v
+
+    def expired(self) -> bool:
+        if self.exhausted:
+            return True
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            self.exhausted = True
+        return self.exhausted
 
 
 # ---------------------------------------------------------------------------
@@ -143,61 +249,82 @@ class _Vehicle:
 # ---------------------------------------------------------------------------
 
 
-def _path_cost(vehicle: _Vehicle, start: str, wps: Sequence[str]) -> float:
-    total = 0.0
-    here = start
-    for w in wps:
-        total += vehicle.travel_time(here, w)
-        here = w
-    return total
+def _improve(
+    vehicle: _Vehicle, order: list[VisitOption], search: _Search | None = None
+) -> list[VisitOption]:
+    """2-opt and or-opt on the open path from the AUV's start (first improvement).
 
-
-def _improve(vehicle: _Vehicle, order: list[VisitOption]) -> list[VisitOption]:
-    """2-opt and or-opt on the open path from the AUV's start (first improvement)."""
+    Works on a local matrix of the travel times between the path's waypoints;
+    stops early when the search's budget is spent.
+    """
     n = len(order)
     if n < 3:
         return order
-    t = vehicle.travel_time
-    nodes = [vehicle.start] + [o.waypoint for o in order]
+    names: dict[str, int] = {vehicle.start: 0}
+    for o in order:
+        names.setdefault(o.waypoint, len(names))
+    labels = list(names)
+    tt = vehicle.travel_time
+    t = [[tt(a, b) for b in labels] for a in labels]
+    start = 0
     route = list(order)
+    wi = [names[o.waypoint] for o in route]
     improved = True
     passes = 0
     while improved and passes < 50:
+        if search is not None and search.expired():
+            break
         improved = False
         passes += 1
-        nodes = [vehicle.start] + [o.waypoint for o in route]
+        nodes = [start, *wi]
         # 2-opt: reverse route[i..j] (nodes i+1..j+1)
         for i in range(n - 1):
             a, b = nodes[i], nodes[i + 1]
             for j in range(i + 1, n):
                 c = nodes[j + 1]
-                d = nodes[j + 2] if j + 2 <= n else None
-                before = t(a, b) + (t(c, d) if d is not None else 0.0)
-                after = t(a, c) + (t(b, d) if d is not None else 0.0)
+                if j + 2 <= n:
+                    d = nodes[j + 2]
+                    before = t[a][b] + t[c][d]
+                    after = t[a][c] + t[b][d]
+                else:
+                    before = t[a][b] + 0.0
+                    after = t[a][c] + 0.0
                 if after < before - 1e-9:
                     route[i : j + 1] = reversed(route[i : j + 1])
-                    nodes = [vehicle.start] + [o.waypoint for o in route]
+                    wi[i : j + 1] = reversed(wi[i : j + 1])
+                    nodes = [start, *wi]
                     improved = True
                     a, b = nodes[i], nodes[i + 1]
         # or-opt: move one visit elsewhere
         for i in range(n):
-            nodes = [vehicle.start] + [o.waypoint for o in route]
+            nodes = [start, *wi]
             prev, cur = nodes[i], nodes[i + 1]
-            nxt = nodes[i + 2] if i + 2 <= n else None
-            removal = t(prev, cur) + (t(cur, nxt) - t(prev, nxt) if nxt is not None else 0.0)
+            if i + 2 <= n:
+                nxt = nodes[i + 2]
+                removal = t[prev][cur] + (t[cur][nxt] - t[prev][nxt])
+            else:
+                removal = t[prev][cur] + 0.0
             best_gain, best_j = 1e-9, -1
-            rest = route[:i] + route[i + 1 :]
-            rest_nodes = [vehicle.start] + [o.waypoint for o in rest]
-            for j in range(len(rest) + 1):
+            rest_w = wi[:i] + wi[i + 1 :]
+            rest_nodes = [start, *rest_w]
+            m = len(rest_nodes)
+            row_cur = t[cur]
+            for j in range(m):
                 p = rest_nodes[j]
-                q = rest_nodes[j + 1] if j + 1 < len(rest_nodes) else None
-                insertion = t(p, cur) + (t(cur, q) - t(p, q) if q is not None else 0.0)
+                if j + 1 < m:
+                    q = rest_nodes[j + 1]
+                    insertion = t[p][cur] + (row_cur[q] - t[p][q])
+                else:
+                    insertion = t[p][cur] + 0.0
                 gain = removal - insertion
                 if gain > best_gain:
                     best_gain, best_j = gain, j
             if best_j >= 0:
+                rest = route[:i] + route[i + 1 :]
                 rest.insert(best_j, route[i])
+                rest_w.insert(best_j, wi[i])
                 route = rest
+                wi = rest_w
                 improved = True
     return route
 
@@ -208,8 +335,9 @@ def _nearest_neighbour(
     left = list(options)
     out: list[VisitOption] = []
     here = start
+    tt = vehicle.travel_time
     while left:
-        best = min(left, key=lambda o: (vehicle.travel_time(here, o.waypoint), o.group.index))
+        best = min(left, key=lambda o: (tt(here, o.waypoint), o.group.index))
         left.remove(best)
         out.append(best)
         here = best.waypoint
@@ -238,19 +366,52 @@ def _avoid_unexplored_start(vehicle: _Vehicle, order: list[VisitOption]) -> None
     order[i + 1 : i + 1] = stuck
 
 
-def order_visits(
-    instance: PlanningInstance, auv: str, groups: Collection[int]
-) -> list[list[VisitOption]]:
-    """Candidate visit orders for ``auv`` over ``groups``, best travel time first.
+def _insert_cheapest(
+    vehicle: _Vehicle, order: list[VisitOption], extra: list[VisitOption]
+) -> list[VisitOption]:
+    """``order`` with each of ``extra`` inserted where it adds the least travel time."""
+    route = list(order)
+    tt = vehicle.travel_time
+    for o in extra:
+        w = o.waypoint
+        best: tuple[float, int] | None = None
+        here = vehicle.start
+        for j in range(len(route) + 1):
+            nxt = route[j].waypoint if j < len(route) else None
+            cost = tt(here, w) + (tt(w, nxt) - tt(here, nxt) if nxt is not None else 0.0)
+            if best is None or cost < best[0] - 1e-9:
+                best = (cost, j)
+            if nxt is not None:
+                here = nxt
+        assert best is not None
+        route.insert(best[1], o)
+    return route
 
-    The first is nearest neighbour + 2-opt/or-opt; the second visits the groups
-    dock by dock (nearest dock area first); the third is the first with its
-    tail reversed.  Duplicates are removed.
-    """
-    vehicle = _Vehicle(instance, auv)
+
+def _candidate_orders(
+    search: _Search,
+    auv: str,
+    groups: Collection[int],
+    preferred: Sequence[int] = (),
+) -> list[list[VisitOption]]:
+    """Candidate visit orders (see :func:`order_visits`), the preferred one first."""
+    instance = search.instance
+    vehicle = search.vehicle(auv)
     options = [o for g in sorted(groups) if (o := instance.option(auv, g)) is not None]
-    first = _improve(vehicle, _nearest_neighbour(vehicle, vehicle.start, options))
-    candidates = [first]
+    candidates: list[list[VisitOption]] = []
+    if preferred:
+        wanted = set(groups)
+        head: list[VisitOption] = []
+        seen_groups: set[int] = set()
+        for g in preferred:
+            o = instance.option(auv, g)
+            if g in wanted and g not in seen_groups and o is not None:
+                head.append(o)
+                seen_groups.add(g)
+        extra = [o for o in options if o.group.index not in seen_groups]
+        candidates.append(_insert_cheapest(vehicle, head, extra))
+    first = _improve(vehicle, _nearest_neighbour(vehicle, vehicle.start, options), search)
+    candidates.append(first)
     by_dock: dict[str | None, list[VisitOption]] = {}
     for o in options:
         by_dock.setdefault(instance.mission.refuel_dock(o.waypoint), []).append(o)
@@ -258,13 +419,11 @@ def order_visits(
         here = vehicle.start
         clustered: list[VisitOption] = []
         areas = dict(by_dock)
+        tt = vehicle.travel_time
         while areas:
             key = min(
                 areas,
-                key=lambda k: (
-                    min(vehicle.travel_time(here, o.waypoint) for o in areas[k]),
-                    str(k),
-                ),
+                key=lambda k: (min(tt(here, o.waypoint) for o in areas[k]), str(k)),
             )
             part = _nearest_neighbour(vehicle, here, areas.pop(key))
             clustered.extend(part)
@@ -285,9 +444,38 @@ def order_visits(
     return unique
 
 
+def order_visits(
+    instance: PlanningInstance, auv: str, groups: Collection[int]
+) -> list[list[VisitOption]]:
+    """Candidate visit orders for ``auv`` over ``groups``, best travel time first.
+
+    The first is nearest neighbour + 2-opt/or-opt; the second visits the groups
+    dock by dock (nearest dock area first); the third is the first with its
+    tail reversed.  Duplicates are removed.
+    """
+    return _candidate_orders(_Search(instance, None), auv, groups)
+
+
 # ---------------------------------------------------------------------------
 # station insertion (dynamic programme)
 # ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Trail:
+    """A route's steps as a persistent linked list (shared prefixes)."""
+
+    previous: _Trail | None
+    step: Step
+
+
+def _unwind(trail: _Trail | None) -> tuple[Step, ...]:
+    out: list[Step] = []
+    while trail is not None:
+        out.append(trail.step)
+        trail = trail.previous
+    out.reverse()
+    return tuple(out)
 
 
 @dataclass(frozen=True, slots=True)
@@ -297,18 +485,18 @@ class _State:
     sent_image: bool
     sent_sample: bool
     sent_any: bool
-    steps: tuple[Step, ...]
+    trail: _Trail | None
 
 
 def _windows(
     vehicle: _Vehicle, order: Sequence[VisitOption]
-) -> tuple[list[bool], list[bool], list[bool], list[bool]] | None:
+) -> tuple[list[bool], list[bool], list[bool], list[bool]] | int:
     """Per gap ``k = 0..n``: whether each store is full, and whether a send there is due.
 
     ``full_x[k]`` says the store of kind ``x`` is full after visit ``k``;
     ``due_x[k]`` that visit ``k + 1`` adds data of that kind (so a full store
-    must have been sent by then).  ``None`` when the order overflows a store
-    that is not exactly full.
+    must have been sent by then).  When the order overflows a store that is
+    not exactly full, the (0-based) position of the overflowing visit instead.
     """
     n = len(order)
     full_i = [False] * (n + 1)
@@ -323,14 +511,14 @@ def _windows(
             due_i[k - 1] = True
             if li + o.image_units > vehicle.image_cap:
                 if li != vehicle.image_cap:
-                    return None
+                    return k - 1
                 li = 0
             li += o.image_units
         if o.sample_units:
             due_s[k - 1] = True
             if ls + o.sample_units > vehicle.sample_cap:
                 if ls != vehicle.sample_cap:
-                    return None
+                    return k - 1
                 ls = 0
             ls += o.sample_units
         full_i[k] = li == vehicle.image_cap
@@ -338,19 +526,80 @@ def _windows(
     return full_i, full_s, due_i, due_s
 
 
-def _prune(states: list[_State]) -> list[_State]:
-    """Pareto front on (more energy, less time), at most ``_FRONT_LIMIT`` states."""
+def _thin(front: list[_State]) -> list[_State]:
+    """At most ``_FRONT_LIMIT`` states, evenly spread over ``front`` (ends kept)."""
+    if len(front) <= _FRONT_LIMIT:
+        return front
+    step = (len(front) - 1) / (_FRONT_LIMIT - 1)
+    return [front[round(i * step)] for i in range(_FRONT_LIMIT)]
+
+
+def _prune(states: list[_State], top: float) -> list[_State]:
+    """The states worth keeping (see "Dominance" in the module docstring).
+
+    States with energy at most ``top`` (the refuel bound less the margin) form
+    a Pareto front on (more energy, less time).  Above it the Pareto front is
+    kept as well, plus the states it dominates with less energy (the fastest
+    of each energy level), since less energy may be what lets a refuel happen
+    in time.  Each of the three sets is thinned to ``_FRONT_LIMIT`` states.
+    """
     states.sort(key=lambda s: (s.time, -s.energy))
+    low: list[_State] = []
     front: list[_State] = []
-    best_energy = -1.0
+    extra: list[_State] = []
+    best_low = -1.0
+    best_high = -1.0
     for s in states:
-        if s.energy > best_energy + 1e-12:
+        if s.energy <= top:
+            if s.energy > best_low + 1e-12:
+                low.append(s)
+                best_low = s.energy
+        elif s.energy > best_high + 1e-12:
             front.append(s)
-            best_energy = s.energy
-    if len(front) > _FRONT_LIMIT:
-        step = (len(front) - 1) / (_FRONT_LIMIT - 1)
-        front = [front[round(i * step)] for i in range(_FRONT_LIMIT)]
-    return front
+            best_high = s.energy
+        else:
+            extra.append(s)
+    if not extra:
+        return _thin(low) + _thin(front)
+    # the fastest state per energy level, levels distinct from the front's
+    levels = sorted(s.energy for s in front)
+    kept: list[_State] = []
+    for s in sorted(extra, key=lambda s: (s.energy, s.time)):
+        if kept and s.energy - kept[-1].energy <= 1e-9:
+            continue
+        if _close_to_any(s.energy, levels):
+            continue
+        kept.append(s)
+    return _thin(low) + _thin(front) + _thin(kept)
+
+
+def _close_to_any(value: float, sorted_values: list[float]) -> bool:
+    i = bisect_left(sorted_values, value)
+    for j in (i - 1, i):
+        if 0 <= j < len(sorted_values) and abs(sorted_values[j] - value) <= 1e-9:
+            return True
+    return False
+
+
+@dataclass(frozen=True, slots=True)
+class _Outcome:
+    """What the station programme gives for one order.
+
+    Attributes
+    ----------
+    route
+        ``(steps, estimated duration)``, ``None`` when no route fits.
+    failed
+        Position of the first visit no state could perform (``len(order)``
+        when only the final send was missing); ``-1`` on success.
+    layers
+        The states at the start of each gap ``k`` (before its stations), as
+        far as the programme got; ``layers[k]`` depends on ``order[:k]`` only.
+    """
+
+    route: tuple[tuple[Step, ...], float] | None
+    failed: int
+    layers: list[list[_State]]
 
 
 def _insert_stations(
@@ -360,12 +609,28 @@ def _insert_stations(
     must_send: bool,
 ) -> tuple[tuple[Step, ...], float] | None:
     """Best route (steps, estimated duration) for ``order``, or ``None`` when none fits."""
+    return _station_programme(instance, vehicle, order, must_send).route
+
+
+def _station_programme(
+    instance: PlanningInstance,
+    vehicle: _Vehicle,
+    order: Sequence[VisitOption],
+    must_send: bool,
+    resume: tuple[int, list[list[_State]]] | None = None,
+) -> _Outcome:
+    """The dynamic programme of :func:`_insert_stations`, with its failure point.
+
+    ``resume = (k, layers)`` starts at gap ``k`` from ``layers[k]``, the
+    layers of an order with the same first ``k`` visits.
+    """
     windows = _windows(vehicle, order)
-    if windows is None:
-        return None
+    if isinstance(windows, int):
+        return _Outcome(None, windows, [])
     full_i, full_s, due_i, due_s = windows
     n = len(order)
     m = _FLOAT_MARGIN
+    top = vehicle.refuel_top - m
     tc = vehicle.tc
     send_time = float(instance.send_duration()) + _SEP
     send_req: dict[tuple[bool, bool], tuple[float, float]] = {}
@@ -375,14 +640,13 @@ def _insert_stations(
             send_req[combo] = (float(req), float(drain))
 
     def refuel(pos: str, e: float) -> tuple[str, float, float] | None:
-        dock = vehicle.dock(pos)
-        if dock is None:
+        info = vehicle.refuel(pos)
+        if info is None:
             return None
-        d = float(instance.distance(pos, dock))
-        if e < d * vehicle.rate + m or e > vehicle.refuel_top - m:
+        dock, least, duration = info
+        if e < least + m or e > top:
             return None
-        duration = float(instance.refuel_duration(vehicle.name, pos, dock)) + _SEP
-        return dock, vehicle.after_refuel, duration + vehicle.undock
+        return dock, vehicle.after_refuel, duration
 
     def transmit(pos: str, e: float, image: bool, sample: bool) -> tuple[float, float] | None:
         assert tc is not None
@@ -399,15 +663,55 @@ def _insert_stations(
             return None
         return e - used, t + send_time * (int(image) + int(sample))
 
-    # states: key (sent_image, sent_sample, sent_any) -> list of states, at gap k
-    init = _State(vehicle.energy0, 0.0, False, False, False, ())
-    layer: list[_State] = [init]
+    def with_send(st: _State, pos: str, ci: bool, cs: bool) -> tuple[_State, str] | None:
+        assert tc is not None
+        out = transmit(pos, st.energy, ci, cs)
+        if out is None:
+            return None
+        e2, dt = out
+        return (
+            _State(
+                e2,
+                st.time + dt,
+                st.sent_image or ci,
+                st.sent_sample or cs,
+                True,
+                _Trail(st.trail, Step.transmit(tc, image=ci, sample=cs)),
+            ),
+            tc,
+        )
+
+    def with_refuel(st: _State, pos: str) -> tuple[_State, str] | None:
+        out = refuel(pos, st.energy)
+        if out is None:
+            return None
+        dock, e2, dt = out
+        return (
+            _State(
+                e2,
+                st.time + dt,
+                st.sent_image,
+                st.sent_sample,
+                st.sent_any,
+                _Trail(st.trail, Step.refuel(dock)),
+            ),
+            dock,
+        )
+
+    first = 0
+    layers: list[list[_State]] = [[_State(vehicle.energy0, 0.0, False, False, False, None)]]
+    if resume is not None:
+        first = resume[0]
+        layers = resume[1][: first + 1]
+    layer = layers[first]
     positions = [vehicle.start] + [o.waypoint for o in order]
     inspected_before = [False] * (n + 1)
+    entered: set[str] = set()
     for k in range(1, n + 1):
-        inspected_before[k] = any(positions[j] == positions[k] for j in range(1, k))
+        inspected_before[k] = positions[k] in entered
+        entered.add(positions[k])
 
-    for k in range(n + 1):
+    for k in range(first, n + 1):
         here = positions[k]
         expanded: list[tuple[_State, str]] = []
         for s in layer:
@@ -425,41 +729,6 @@ def _insert_stations(
                         continue
                     combos.append((ci, cs))
 
-            def with_send(st: _State, pos: str, ci: bool, cs: bool) -> tuple[_State, str] | None:
-                assert tc is not None
-                out = transmit(pos, st.energy, ci, cs)
-                if out is None:
-                    return None
-                e2, dt = out
-                return (
-                    _State(
-                        e2,
-                        st.time + dt,
-                        st.sent_image or ci,
-                        st.sent_sample or cs,
-                        True,
-                        (*st.steps, Step.transmit(tc, image=ci, sample=cs)),
-                    ),
-                    tc,
-                )
-
-            def with_refuel(st: _State, pos: str) -> tuple[_State, str] | None:
-                out = refuel(pos, st.energy)
-                if out is None:
-                    return None
-                dock, e2, dt = out
-                return (
-                    _State(
-                        e2,
-                        st.time + dt,
-                        st.sent_image,
-                        st.sent_sample,
-                        st.sent_any,
-                        (*st.steps, Step.refuel(dock)),
-                    ),
-                    dock,
-                )
-
             for ci, cs in combos:
                 sent = with_send(s, here, ci, cs)
                 if sent is not None:
@@ -468,10 +737,12 @@ def _insert_stations(
                         r = with_refuel(*sent)
                         if r is not None:
                             options.append(r)
-            if k < n:
+            if k < n or combos:
+                # at the end a refuel only serves a send that needs the energy
                 r = with_refuel(s, here)
                 if r is not None:
-                    options.append(r)
+                    if k < n:
+                        options.append(r)
                     for ci, cs in combos:
                         sent = with_send(r[0], r[1], ci, cs)
                         if sent is not None:
@@ -481,18 +752,23 @@ def _insert_stations(
         if k == n:
             finals = [st for st, _ in expanded if st.sent_any or not must_send]
             if not finals:
-                return None
+                return _Outcome(None, n, layers)
             best = min(finals, key=lambda st: st.time)
-            return best.steps, best.time
+            return _Outcome((_unwind(best.trail), best.time), -1, layers)
 
         nxt = order[k]
         target = nxt.waypoint
+        required, used, duration = vehicle.visit(nxt)
+        explores_fresh = nxt.must_navigate_in and not inspected_before[k + 1]
+        goal_step = Step.goal(nxt.group.index, target)
+        block_i = full_i[k] and due_i[k]
+        block_s = full_s[k] and due_s[k]
         new_states: list[_State] = []
         for st, pos in expanded:
             # stores: a full store must be sent before more data of its kind
-            if full_i[k] and due_i[k] and not st.sent_image:
+            if block_i and not st.sent_image:
                 continue
-            if full_s[k] and due_s[k] and not st.sent_sample:
+            if block_s and not st.sent_sample:
                 continue
             e, t = st.energy, st.time
             if pos != target:
@@ -501,50 +777,139 @@ def _insert_stations(
                     continue
                 t += leg[0]
                 e -= leg[1]
-            elif nxt.must_navigate_in and not inspected_before[k + 1]:
+            elif explores_fresh:
                 continue
-            if e < float(nxt.energy_required) + m:
+            if e < required + m:
                 continue
-            e -= float(nxt.energy_used)
-            t += float(nxt.duration) + _SEP * len(nxt.actions)
+            e -= used
+            t += duration
             # data of a kind end the store's full window (a new one may start)
             si = st.sent_image and not nxt.image_units
             ss = st.sent_sample and not nxt.sample_units
-            new_states.append(
-                _State(e, t, si, ss, st.sent_any, (*st.steps, Step.goal(nxt.group.index, target)))
-            )
+            new_states.append(_State(e, t, si, ss, st.sent_any, _Trail(st.trail, goal_step)))
         if not new_states:
-            return None
+            return _Outcome(None, k, layers)
         by_flags: dict[tuple[bool, bool, bool], list[_State]] = {}
         for st in new_states:
             by_flags.setdefault((st.sent_image, st.sent_sample, st.sent_any), []).append(st)
-        layer = [st for group in by_flags.values() for st in _prune(group)]
+        layer = [st for group in by_flags.values() for st in _prune(group, top)]
+        layers.append(layer)
     raise AssertionError("unreachable")
 
 
-@dataclass(frozen=True)
-class _Route:
-    steps: tuple[Step, ...]
-    estimate: float
+#: Reordering rounds of :func:`_reorder`, per visit of the order.
+_REORDER_ROUNDS = 2
+#: Later visits tried at a failure point (the nearest ones).
+_REORDER_WIDTH = 6
+
+
+def _reorder(
+    search: _Search, auv: str, order: list[VisitOption], must_send: bool
+) -> tuple[tuple[Step, ...], float] | None:
+    """Repair an order the station programme rejects, by local moves at its failure point.
+
+    A fixed order can strand an AUV: its energy is above the refuel bound
+    but below what the next leg and visit need (or a full store must be sent
+    first and the trip leaves it so).  At the first visit ``k`` no state can
+    perform, the moves tried are: one of the nearest later visits first
+    (burning energy on a cheap visit, or one that needs no send), and visit
+    ``k`` itself a few places later.  The move that gets the programme
+    furthest is kept, until a route fits or no move helps.
+    """
+    instance = search.instance
+    vehicle = search.vehicle(auv)
+    outcome = _station_programme(instance, vehicle, order, must_send)
+    current = list(order)
+    n = len(current)
+    tt = vehicle.travel_time
+    for _ in range(_REORDER_ROUNDS * n + 1):
+        if outcome.route is not None:
+            return outcome.route
+        k = outcome.failed
+        if not 0 <= k <= n or n == 0:
+            return None
+        here = current[k - 1].waypoint if k > 0 else vehicle.start
+        later = sorted(range(k + 1, n), key=lambda j: (tt(here, current[j].waypoint), j))
+        trials: list[list[VisitOption]] = []
+        for j in range(k + 1, min(n, k + 1 + _REORDER_WIDTH // 2)):
+            trials.append(current[:k] + current[k + 1 : j + 1] + [current[k]] + current[j + 1 :])
+        for j in later:
+            trials.append([*current[:k], current[j], *current[k:j], *current[j + 1 :]])
+        # earlier visits postponed to the end: the AUV leaves with more energy
+        postponed = [
+            (r, current[:r] + current[r + 1 :] + [current[r]])
+            for r in range(min(k, n - 1) - 1, max(-1, k - 1 - _REORDER_WIDTH), -1)
+        ]
+        if k == n:
+            # only the final send failed: end on another visit
+            postponed += [
+                (j, [*current[:j], current[n - 1], *current[j : n - 1]])
+                for j in range(n - 2, max(-1, n - 2 - _REORDER_WIDTH), -1)
+            ]
+        best: tuple[int, list[VisitOption], _Outcome] | None = None
+        progressing = 0
+        for at, trial in [(k, t) for t in trials] + postponed:
+            if trial[0].waypoint == vehicle.start and trial[0].must_navigate_in:
+                continue
+            resume = (at, outcome.layers) if len(outcome.layers) > at else None
+            result = _station_programme(instance, vehicle, trial, must_send, resume)
+            if result.route is not None:
+                if evaluate_route(instance, auv, result.route[0]).feasible:
+                    return result.route
+                continue
+            progress = result.failed if result.failed >= 0 else n
+            if progress <= k:
+                continue
+            if best is None or progress > best[0]:
+                best = (progress, trial, result)
+            progressing += 1
+            if progressing >= _REORDER_WIDTH and at == k:
+                break
+        if best is None:
+            return None
+        _, current, outcome = best
+    return None
 
 
 def _plan_route(
-    instance: PlanningInstance, auv: str, groups: Collection[int], must_send: bool
+    search: _Search,
+    auv: str,
+    groups: Collection[int],
+    must_send: bool,
+    preferred: Sequence[int] = (),
 ) -> _Route | None:
-    """Best exact-feasible route of ``auv`` over ``groups`` (``None`` when none is found)."""
-    vehicle = _Vehicle(instance, auv)
-    if not groups and not must_send:
-        return _Route((), 0.0)
+    """Best exact-feasible route of ``auv`` over ``groups`` (``None`` when none is found).
+
+    Results are cached per search.  Once the budget is spent the first
+    feasible candidate order is taken.
+    """
+    key = (auv, frozenset(groups), must_send, tuple(preferred))
+    if key in search._routes:
+        return search._routes[key]
+    instance = search.instance
+    vehicle = search.vehicle(auv)
     best: _Route | None = None
-    for order in order_visits(instance, auv, groups) if groups else [[]]:
-        found = _insert_stations(instance, vehicle, order, must_send)
-        if found is None:
-            continue
-        steps, estimate = found
-        if not evaluate_route(instance, auv, steps).feasible:
-            continue
-        if best is None or estimate < best.estimate:
-            best = _Route(steps, estimate)
+    if not groups and not must_send:
+        best = _Route((), 0.0)
+    else:
+        orders = _candidate_orders(search, auv, groups, preferred) if groups else [[]]
+        for order in orders:
+            found = _insert_stations(instance, vehicle, order, must_send)
+            if found is not None:
+                steps, estimate = found
+                if evaluate_route(instance, auv, steps).feasible and (
+                    best is None or estimate < best.estimate
+                ):
+                    best = _Route(steps, estimate)
+            if best is not None and search.expired():
+                break
+        if best is None and groups:
+            for order in orders:
+                repaired = _reorder(search, auv, order, must_send)
+                if repaired is not None:
+                    best = _Route(*repaired)
+                    break
+    search._routes[key] = best
     return best
 
 
@@ -577,6 +942,9 @@ def _data_potential(instance: PlanningInstance, auv: str, groups: Collection[int
 def construct_schedule(
     instance: PlanningInstance,
     assignment: Mapping[str, Collection[int]],
+    *,
+    time_limit: float | None = None,
+    orders: Mapping[str, Sequence[int]] | None = None,
 ) -> HeuristicResult:
     """Build a complete, valid, timed schedule for ``instance``.
 
@@ -587,6 +955,16 @@ def construct_schedule(
     assignment
         Visit groups per AUV (e.g. :meth:`Allocation.groups`); every group of
         the instance must be assigned to exactly one AUV able to perform it.
+    time_limit
+        Seconds the construction should take at most (``None``: no limit).
+        When they run out the remaining routes are planned with their first
+        candidate order only (see the module docstring), so the first
+        complete schedule is returned.
+    orders
+        Preferred visit orders per AUV (group indices, e.g. from
+        :func:`hint_schedule`), tried first; groups an AUV is assigned but
+        its preferred order does not list are inserted where they add the
+        least travel, and listed groups it is not assigned are ignored.
 
     Returns
     -------
@@ -599,6 +977,9 @@ def construct_schedule(
         When no valid schedule was found, with the reason.
     """
     t0 = time.perf_counter()
+    if time_limit is not None and not time_limit >= 0:
+        raise HeuristicError(f"time_limit must be >= 0, got {time_limit!r}")
+    search = _Search(instance, time_limit)
     names = [a.name for a in instance.auvs]
     owner: dict[int, str] = {}
     for auv, groups in assignment.items():
@@ -613,6 +994,7 @@ def construct_schedule(
     missing = [g.index for g in instance.groups if g.index not in owner]
     if missing:
         raise HeuristicError(f"visit groups {missing} are assigned to no AUV")
+    preferred = {a: tuple(orders.get(a, ())) if orders is not None else () for a in names}
     work: dict[str, set[int]] = {a: set() for a in names}
     for g, a in owner.items():
         work[a].add(g)
@@ -620,15 +1002,15 @@ def construct_schedule(
 
     routes: dict[str, _Route] = {}
     for auv in names:
-        route = _plan_route(instance, auv, work[auv], False)
+        route = _plan_route(search, auv, work[auv], False, preferred[auv])
         if route is None:
-            route = _repair(instance, auv, work, routes, moved)
+            route = _repair(search, auv, work, routes, moved, preferred)
         routes[auv] = route
 
     if instance.needs_transmission and not any(
-        s.kind.value == "transmit" for r in routes.values() for s in r.steps
+        s.kind is StepKind.TRANSMIT for r in routes.values() for s in r.steps
     ):
-        _add_transmission(instance, work, routes, moved)
+        _add_transmission(search, work, routes, moved, preferred)
 
     schedule = Schedule({a: routes[a].steps for a in names})
     exported = export_schedule(instance, schedule, order="dispatch")
@@ -638,39 +1020,50 @@ def construct_schedule(
         makespan=exported.makespan,
         seconds=time.perf_counter() - t0,
         moved=tuple(moved),
+        budget_exhausted=search.exhausted,
     )
 
 
 def _repair(
-    instance: PlanningInstance,
+    search: _Search,
     auv: str,
     work: dict[str, set[int]],
     routes: dict[str, _Route],
     moved: list[int],
+    preferred: Mapping[str, Sequence[int]],
 ) -> _Route:
     """Move groups off ``auv`` until its route fits; the receivers must still fit."""
-    vehicle = _Vehicle(instance, auv)
+    instance = search.instance
+    vehicle = search.vehicle(auv)
     # hardest first: farthest from the AUV's start
     ranked = sorted(
         work[auv],
         key=lambda g: -vehicle.travel_time(vehicle.start, instance.groups[g].waypoint),
     )
     for g in ranked:
+        # the receiver whose route stays shortest (first in fleet order on ties)
+        receiver: tuple[float, str, _Route] | None = None
         for other in (a.name for a in instance.auvs):
             if other == auv or instance.option(other, g) is None:
                 continue
-            trial = _plan_route(instance, other, work[other] | {g}, False)
+            trial = _plan_route(search, other, work[other] | {g}, False, preferred[other])
             if trial is None:
                 continue
-            work[auv].discard(g)
-            work[other].add(g)
-            moved.append(g)
-            if other in routes:
-                routes[other] = trial
-            route = _plan_route(instance, auv, work[auv], False)
-            if route is not None:
-                return route
-            break
+            if receiver is None or trial.estimate < receiver[0]:
+                receiver = (trial.estimate, other, trial)
+            if search.expired():
+                break
+        if receiver is None:
+            continue
+        _, other, trial = receiver
+        work[auv].discard(g)
+        work[other].add(g)
+        moved.append(g)
+        if other in routes:
+            routes[other] = trial
+        route = _plan_route(search, auv, work[auv], False, preferred[auv])
+        if route is not None:
+            return route
     blocked = sorted(work[auv])
     names = ", ".join(instance.groups[g].name for g in blocked[:5])
     raise HeuristicError(
@@ -681,18 +1074,20 @@ def _repair(
 
 
 def _add_transmission(
-    instance: PlanningInstance,
+    search: _Search,
     work: dict[str, set[int]],
     routes: dict[str, _Route],
     moved: list[int],
+    preferred: Mapping[str, Sequence[int]],
 ) -> None:
     """Make one AUV send a full store (the data goal), as cheaply as possible."""
+    instance = search.instance
     best: tuple[float, str, _Route] | None = None
     longest = max((r.estimate for r in routes.values()), default=0.0)
     for auv in sorted(routes):
         if not _data_potential(instance, auv, work[auv]):
             continue
-        trial = _plan_route(instance, auv, work[auv], True)
+        trial = _plan_route(search, auv, work[auv], True, preferred[auv])
         if trial is None:
             continue
         score = max(longest, trial.estimate)
@@ -707,7 +1102,7 @@ def _add_transmission(
             continue
         taken = set(work[auv])
         donors: list[tuple[float, int, str]] = []
-        vehicle = _Vehicle(instance, auv)
+        vehicle = search.vehicle(auv)
         for other in routes:
             if other == auv:
                 continue
@@ -722,14 +1117,14 @@ def _add_transmission(
             taken_from[g] = other
             if not _data_potential(instance, auv, taken):
                 continue
-            trial = _plan_route(instance, auv, taken, True)
+            trial = _plan_route(search, auv, taken, True, preferred[auv])
             if trial is None:
                 continue
             new_routes: dict[str, _Route] = {}
             ok = True
             for donor in set(taken_from.values()):
                 rest = work[donor] - set(taken_from)
-                r = _plan_route(instance, donor, rest, False)
+                r = _plan_route(search, donor, rest, False, preferred[donor])
                 if r is None:
                     ok = False
                     break
@@ -757,3 +1152,122 @@ def _potential_units(instance: PlanningInstance, auv: str, groups: Collection[in
         if o is not None:
             total += o.image_units + o.sample_units
     return total
+
+
+# ---------------------------------------------------------------------------
+# warm starts
+# ---------------------------------------------------------------------------
+
+_GOAL_ACTIONS = {
+    "rexrov_explore_ob": (GoalKind.EXPLORE, 2),
+    "rexrov_take_image": (GoalKind.IMAGE, 1),
+    "rexrov_take_sample_data": (GoalKind.SAMPLE, 1),
+    "rexrov_target_approach": (GoalKind.TARGET, 1),
+    "rexrov_target_id": (GoalKind.TARGET, 1),
+}
+
+
+def hint_schedule(instance: PlanningInstance, hint: TimedPlan | Schedule) -> Schedule:
+    """The steps of ``hint`` that still apply to ``instance``, as a schedule without times.
+
+    ``hint`` may plan a different version of the mission (e.g. the rest of an
+    old plan after replanning): goal visits are kept for the goals the
+    instance still has, each visit group once (its first visit), in the
+    hint's order; transmissions and refuels are kept as they are; steps of
+    AUVs the instance does not have are dropped.
+
+    Parameters
+    ----------
+    instance
+        The compiled mission.
+    hint
+        A timed plan (goal actions are mapped to the instance's visit groups
+        by their goals), or a schedule of this instance (its visit groups are
+        kept when the instance has them at the same waypoint).
+
+    Returns
+    -------
+    Schedule
+        A route per AUV of the instance (possibly empty); the routes need not
+        be feasible (see :func:`~cpfleet.planning.routes.evaluate_route`).
+    """
+    names = {a.name.lower(): a.name for a in instance.auvs}
+    routes: dict[str, list[Step]] = {a.name: [] for a in instance.auvs}
+    used: set[int] = set()
+    if isinstance(hint, Schedule):
+        for auv, route in hint.routes.items():
+            target = names.get(auv.lower())
+            if target is None:
+                continue
+            for step in route:
+                if step.kind is StepKind.GOAL:
+                    g = step.group
+                    if (
+                        g is None
+                        or not 0 <= g < instance.group_count
+                        or instance.groups[g].waypoint != step.waypoint
+                        or g in used
+                    ):
+                        continue
+                    used.add(g)
+                    routes[target].append(Step.goal(g, step.waypoint))
+                elif step.kind is StepKind.TRANSMIT:
+                    routes[target].append(
+                        Step.transmit(step.waypoint, image=step.send_image, sample=step.send_sample)
+                    )
+                else:
+                    routes[target].append(Step.refuel(step.waypoint))
+        return Schedule({a: tuple(r) for a, r in routes.items()})
+
+    group_of: dict[tuple[GoalKind, str], int] = {}
+    for group in instance.groups:
+        for goal in group.goals:
+            group_of[(goal.kind, goal.target.lower())] = group.index
+    waypoints = {w.lower(): w for w in instance.mission.waypoint_names}
+    tc = instance.transmission_centre
+    for action in hint.actions:
+        if action.name == "rexrov_refuelling":
+            if len(action.args) < 4:
+                continue
+            refueller = names.get(action.args[1])
+            dock = waypoints.get(action.args[3])
+            if refueller is not None and dock is not None:
+                routes[refueller].append(Step.refuel(dock))
+            continue
+        if not action.args:
+            continue
+        actor = names.get(action.args[0])
+        if actor is None:
+            continue
+        trail = routes[actor]
+        if action.name in ("rexrov_send_image_data", "rexrov_send_sample_data"):
+            if tc is None:
+                continue
+            image = action.name == "rexrov_send_image_data"
+            last = trail[-1] if trail else None
+            if (
+                last is not None
+                and last.kind is StepKind.TRANSMIT
+                and not (last.send_image if image else last.send_sample)
+            ):
+                trail[-1] = Step.transmit(
+                    tc, image=last.send_image or image, sample=last.send_sample or not image
+                )
+            else:
+                trail.append(Step.transmit(tc, image=image, sample=not image))
+            continue
+        spec = _GOAL_ACTIONS.get(action.name)
+        if spec is None or len(action.args) <= spec[1]:
+            continue
+        kind, position = spec
+        g = group_of.get((kind, action.args[position]))
+        if g is None:
+            continue
+        last = trail[-1] if trail else None
+        if last is not None and last.kind is StepKind.GOAL and last.group == g:
+            continue
+        if g in used:
+            continue
+        used.add(g)
+        trail.append(Step.goal(g, instance.groups[g].waypoint))
+    return Schedule({a: tuple(r) for a, r in routes.items()})

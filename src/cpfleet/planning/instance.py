@@ -49,7 +49,7 @@ the mission's numbers, so they equal what a validator computes from the PDDL.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from fractions import Fraction
 from functools import cached_property
@@ -198,6 +198,17 @@ def _energy_profile(actions: tuple[ActionSpec, ...]) -> tuple[Fraction, Fraction
     return required, drained
 
 
+@dataclass(frozen=True, slots=True)
+class _VehicleNumbers:
+    """Exact per-AUV factors of the duration and energy expressions."""
+
+    seconds_per_metre: Fraction
+    rate: Fraction
+    recharge_time: Fraction
+    refuel_top: Fraction
+    after_refuel: Fraction
+
+
 @dataclass(frozen=True)
 class PlanningInstance:
     """A mission compiled for planning (see the module docstring).
@@ -229,45 +240,107 @@ class PlanningInstance:
         return tuple(a.name for a in self.auvs if (a.name, group) in self._option_index)
 
     # -- exact numbers ------------------------------------------------------------
+    #
+    # Every number below is derived from the mission's decimals once and cached
+    # per instance: a mission is immutable, and planners ask for the same legs
+    # many thousands of times.
+
+    @cached_property
+    def _constants(self) -> dict[str, Fraction]:
+        """The domain constants as exact fractions, by field name."""
+        c = self.mission.constants
+        return {f.name: to_fraction(getattr(c, f.name)) for f in fields(c)}
+
+    @cached_property
+    def _vehicle_numbers(self) -> dict[str, _VehicleNumbers]:
+        c = self._constants
+        out: dict[str, _VehicleNumbers] = {}
+        for v in self.mission.auvs:
+            speed = to_fraction(v.speed)
+            capacity = to_fraction(v.energy_capacity)
+            recharge = to_fraction(v.recharge_rate)
+            out[v.name] = _VehicleNumbers(
+                seconds_per_metre=c["time_addition_factor"] / speed,
+                rate=to_fraction(v.consumption_rate),
+                recharge_time=c["recharge_amount"] / recharge,
+                refuel_top=c["refuel_threshold"] * capacity,
+                after_refuel=capacity - c["undock_energy"],
+            )
+        return out
+
+    @cached_property
+    def _memo(self) -> dict[tuple[object, ...], object]:
+        """Cache of derived leg data, keyed by ``(quantity, *arguments)``."""
+        return {}
 
     def distance(self, a: str, b: str) -> Fraction:
         """Exact distance between waypoints (the decimal the PDDL problem states)."""
-        return to_fraction(self.mission.distance(a, b))
+        key = ("d", a, b)
+        memo = self._memo
+        value = memo.get(key)
+        if value is None:
+            value = to_fraction(self.mission.distance(a, b))
+            memo[key] = value
+        assert isinstance(value, Fraction)
+        return value
 
     def nav_duration(self, auv: str, a: str, b: str) -> Fraction:
         """``rexrov_navigate`` duration: ``d(a, b) / speed * time_addition_factor``."""
-        v = self.mission.auv(auv)
-        c = self.mission.constants
-        return self.distance(a, b) / to_fraction(v.speed) * to_fraction(c.time_addition_factor)
+        key = ("t", auv, a, b)
+        memo = self._memo
+        value = memo.get(key)
+        if value is None:
+            value = self.distance(a, b) * self._vehicle_numbers[auv].seconds_per_metre
+            memo[key] = value
+        assert isinstance(value, Fraction)
+        return value
 
     def nav_energy(self, auv: str, a: str, b: str) -> Fraction:
         """Energy ``rexrov_navigate`` drains: ``d(a, b) * consumption_rate``."""
-        return self.distance(a, b) * to_fraction(self.mission.auv(auv).consumption_rate)
+        key = ("e", auv, a, b)
+        memo = self._memo
+        value = memo.get(key)
+        if value is None:
+            value = self.distance(a, b) * self._vehicle_numbers[auv].rate
+            memo[key] = value
+        assert isinstance(value, Fraction)
+        return value
 
     def nav_min_energy(self, auv: str, a: str, b: str) -> Fraction:
         """Energy ``rexrov_navigate`` requires at its start: ``d * rate + reserve``."""
-        return self.nav_energy(auv, a, b) + to_fraction(self.mission.constants.navigation_reserve)
+        return self.nav_energy(auv, a, b) + self._constants["navigation_reserve"]
 
     def can_navigate(self, auv: str, a: str, b: str) -> bool:
         """Whether ``auv`` may navigate ``a -> b``: a distance exists and ``can_act(auv, b)``."""
-        return self.mission.has_distance(a, b) and self.mission.may_act(auv, b)
+        key = ("n", auv, a, b)
+        memo = self._memo
+        value = memo.get(key)
+        if value is None:
+            value = self.mission.has_distance(a, b) and self.mission.may_act(auv, b)
+            memo[key] = value
+        return bool(value)
 
     def refuel_dock(self, auv: str, waypoint: str) -> str | None:
         """The dock ``auv`` refuels at from ``waypoint`` (``close_to``), if it may act there."""
+        key = ("r", auv, waypoint)
+        memo = self._memo
+        if key in memo:
+            cached = memo[key]
+            assert cached is None or isinstance(cached, str)
+            return cached
         dock = self.mission.refuel_dock(waypoint)
-        if dock is None or self.mission.asv is None:
-            return None
-        if not self.mission.may_act(auv, dock) or not self.mission.has_distance(waypoint, dock):
-            return None
+        if dock is not None and (
+            self.mission.asv is None
+            or not self.mission.may_act(auv, dock)
+            or not self.mission.has_distance(waypoint, dock)
+        ):
+            dock = None
+        memo[key] = dock
         return dock
 
     def refuel_duration(self, auv: str, frm: str, dock: str) -> Fraction:
         """``rexrov_refuelling`` duration: ``d / speed * taf + recharge_amount / recharge_rate``."""
-        v = self.mission.auv(auv)
-        c = self.mission.constants
-        return self.nav_duration(auv, frm, dock) + to_fraction(c.recharge_amount) / to_fraction(
-            v.recharge_rate
-        )
+        return self.nav_duration(auv, frm, dock) + self._vehicle_numbers[auv].recharge_time
 
     def refuel_min_energy(self, auv: str, frm: str, dock: str) -> Fraction:
         """Least energy at the refuel's start: ``d(frm, dock) * rate``."""
@@ -275,35 +348,37 @@ class PlanningInstance:
 
     def refuel_max_energy(self, auv: str) -> Fraction:
         """Most energy at the refuel's start: ``refuel_threshold * capacity``."""
-        v = self.mission.auv(auv)
-        return to_fraction(self.mission.constants.refuel_threshold) * to_fraction(
-            v.energy_capacity
-        )
+        return self._vehicle_numbers[auv].refuel_top
 
     def energy_after_refuel(self, auv: str) -> Fraction:
         """Energy once refuelled and undocked: ``capacity - undock_energy``."""
-        v = self.mission.auv(auv)
-        return to_fraction(v.energy_capacity) - to_fraction(self.mission.constants.undock_energy)
+        return self._vehicle_numbers[auv].after_refuel
 
     def undock_duration(self) -> Fraction:
-        return to_fraction(self.mission.constants.undock_duration)
+        return self._constants["undock_duration"]
 
     def send_duration(self) -> Fraction:
-        return to_fraction(self.mission.constants.send_duration)
+        return self._constants["send_duration"]
 
     def send_actions(self, auv: str, image: bool, sample: bool) -> tuple[ActionSpec, ...]:
         """The send actions of a transmission step (image first: it needs more energy)."""
+        key = ("s", auv, image, sample)
+        memo = self._memo
+        cached = memo.get(key)
+        if cached is not None:
+            assert isinstance(cached, tuple)
+            return cached
         tc = self._tc
-        c = self.mission.constants
+        c = self._constants
         out = []
         if image:
             out.append(
                 ActionSpec(
                     "rexrov_send_image_data",
                     (auv, tc),
-                    to_fraction(c.send_duration),
-                    to_fraction(c.send_image_min_energy),
-                    to_fraction(c.send_energy),
+                    c["send_duration"],
+                    c["send_image_min_energy"],
+                    c["send_energy"],
                 )
             )
         if sample:
@@ -311,12 +386,14 @@ class PlanningInstance:
                 ActionSpec(
                     "rexrov_send_sample_data",
                     (auv, tc),
-                    to_fraction(c.send_duration),
-                    to_fraction(c.send_sample_min_energy),
-                    to_fraction(c.send_energy),
+                    c["send_duration"],
+                    c["send_sample_min_energy"],
+                    c["send_energy"],
                 )
             )
-        return tuple(out)
+        actions = tuple(out)
+        memo[key] = actions
+        return actions
 
     def transmit_energy(self, auv: str, image: bool, sample: bool) -> tuple[Fraction, Fraction]:
         """``(required on arrival, drain)`` of a transmission step."""
@@ -348,14 +425,18 @@ class PlanningInstance:
 
     def asv_nav_duration(self, a: str, b: str) -> Fraction:
         """``asv_wamv_navigate`` duration: ``d(a, b) / asv_speed * time_addition_factor``."""
-        asv = self.mission.asv
-        if asv is None:
-            raise ValueError("the mission has no ASV")
-        return (
-            self.distance(a, b)
-            / to_fraction(asv.speed)
-            * to_fraction(self.mission.constants.time_addition_factor)
-        )
+        key = ("asv", a, b)
+        memo = self._memo
+        value = memo.get(key)
+        if value is None:
+            asv = self.mission.asv
+            if asv is None:
+                raise ValueError("the mission has no ASV")
+            factor = self._constants["time_addition_factor"] / to_fraction(asv.speed)
+            value = self.distance(a, b) * factor
+            memo[key] = value
+        assert isinstance(value, Fraction)
+        return value
 
     def redeploy_waypoint(self, dock: str) -> str:
         """The waypoint the ASV sails to and back from to be deployed again at ``dock``.
@@ -371,12 +452,15 @@ class PlanningInstance:
     def _redeploy(self) -> dict[str, str]:
         out: dict[str, str] = {}
         m = self.mission
+        # Distances are compared as the mission's floats: the exact value of a
+        # float is its shortest decimal text, a strictly increasing map, so the
+        # order (and the choice) is that of the exact distances.
         for d in m.dock_waypoints:
-            best: tuple[Fraction, str] | None = None
+            best: tuple[float, str] | None = None
             for w in m.waypoint_names:
                 if w == d or not m.has_distance(d, w) or not m.has_distance(w, d):
                     continue
-                dist = self.distance(d, w)
+                dist = m.distance(d, w)
                 if dist <= 0:
                     continue
                 if best is None or (dist, w) < best:

@@ -157,8 +157,8 @@ def state_mission(
 def default_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
     """Plan with :func:`cpfleet.solve` (GA mode, the request's limits, no checking).
 
-    ``cpfleet.solve`` seeds CP-SAT with its own heuristic; the request's hint
-    is not used.
+    The request's hint (the rest of the old plan) is passed to
+    ``cpfleet.solve`` as its warm start.
     """
     from cpfleet.solve import solve
 
@@ -169,6 +169,7 @@ def default_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
         seed=request.seed,
         workers=max(1, request.workers),
         check=False,
+        hint=request.hint,
     )
     if result.plan is None or len(result.plan) == 0:
         return None
@@ -176,10 +177,14 @@ def default_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
 
 
 def heuristic_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
-    """Plan with the greedy heuristic alone (goal allocation, construction, export)."""
+    """Plan with the greedy heuristic alone (goal allocation, construction, export).
+
+    The request's hint, when there is one, gives the AUVs' preferred visit
+    orders; the request's time limit is the heuristic's budget.
+    """
     from cpfleet.planning.allocation import allocate
     from cpfleet.planning.export import ScheduleError, export_schedule
-    from cpfleet.planning.heuristic import HeuristicError, construct_schedule
+    from cpfleet.planning.heuristic import HeuristicError, construct_schedule, hint_schedule
     from cpfleet.planning.instance import compile_instance
     from cpfleet.planning.routes import coverage_problems
 
@@ -188,7 +193,15 @@ def heuristic_planner(mission: Mission, request: PlanRequest) -> TimedPlan | Non
         return None
     allocation = allocate(instance, seed=request.seed)
     try:
-        found = construct_schedule(instance, allocation.groups)
+        orders = (
+            hint_schedule(instance, request.hint).allocation() if request.hint is not None else None
+        )
+        found = construct_schedule(
+            instance,
+            allocation.groups,
+            time_limit=max(request.time_limit, 0.0),
+            orders=orders,
+        )
         if coverage_problems(instance, found.schedule):
             return None
         return export_schedule(instance, found.schedule).plan

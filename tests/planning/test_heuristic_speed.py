@@ -1,0 +1,85 @@
+"""Heuristic speed: cached exact leg data, the time budget, determinism."""
+
+from __future__ import annotations
+
+import time
+from fractions import Fraction
+
+import pytest
+
+from cpfleet.plan.timed_plan import to_fraction
+from cpfleet.planning.allocation import allocate
+from cpfleet.planning.export import schedule_to_plan
+from cpfleet.planning.heuristic import HeuristicError, construct_schedule
+from cpfleet.planning.instance import compile_instance
+from cpfleet.planning.routes import coverage_problems, evaluate_route
+from cpfleet.scenarios import load_preset, sweep_mission
+
+
+def test_cached_leg_numbers_equal_the_domain_expressions() -> None:
+    m = load_preset("problem_3", 2)
+    inst = compile_instance(m)
+    c = m.constants
+    names = m.waypoint_names[:8]
+    for auv in m.auvs:
+        for a in names:
+            for b in names:
+                d = to_fraction(m.distance(a, b))
+                assert inst.distance(a, b) == d
+                expected = d / to_fraction(auv.speed) * to_fraction(c.time_addition_factor)
+                assert inst.nav_duration(auv.name, a, b) == expected
+                assert inst.nav_duration(auv.name, a, b) == expected  # cached
+                assert inst.nav_energy(auv.name, a, b) == d * to_fraction(auv.consumption_rate)
+                assert inst.nav_min_energy(auv.name, a, b) == d * to_fraction(
+                    auv.consumption_rate
+                ) + to_fraction(c.navigation_reserve)
+        dock = m.dock_waypoints[0]
+        assert inst.refuel_duration(auv.name, names[1], dock) == inst.nav_duration(
+            auv.name, names[1], dock
+        ) + to_fraction(c.recharge_amount) / to_fraction(auv.recharge_rate)
+        assert inst.refuel_max_energy(auv.name) == Fraction(3, 10) * to_fraction(
+            auv.energy_capacity
+        )
+        assert inst.energy_after_refuel(auv.name) == to_fraction(auv.energy_capacity) - to_fraction(
+            c.undock_energy
+        )
+
+
+@pytest.mark.parametrize("robots", [1, 2, 3])
+def test_largest_preset_is_fast_and_deterministic(robots: int) -> None:
+    m = load_preset("problem_6", robots)
+    runs = []
+    for _ in range(2):
+        inst = compile_instance(m)
+        groups = allocate(inst).groups
+        t0 = time.perf_counter()
+        res = construct_schedule(inst, groups)
+        runs.append((time.perf_counter() - t0, res))
+    assert min(t for t, _ in runs) < 1.0  # about 0.1 s on one core
+    first, second = runs[0][1], runs[1][1]
+    assert dict(first.schedule.routes) == dict(second.schedule.routes)
+    assert first.makespan == second.makespan
+    assert not first.budget_exhausted
+
+
+def test_zero_budget_still_returns_a_complete_valid_schedule() -> None:
+    m = sweep_mission(30, 6)
+    inst = compile_instance(m)
+    groups = allocate(inst).groups
+    t0 = time.perf_counter()
+    res = construct_schedule(inst, groups, time_limit=0.0)
+    elapsed = time.perf_counter() - t0
+    assert res.budget_exhausted
+    assert coverage_problems(inst, res.schedule) == []
+    for auv, route in res.schedule.routes.items():
+        assert evaluate_route(inst, auv, route).feasible
+    assert schedule_to_plan(inst, res.schedule).makespan == res.makespan
+    full = construct_schedule(inst, groups)
+    assert not full.budget_exhausted
+    assert elapsed < 5.0
+
+
+def test_negative_budget_is_misuse() -> None:
+    inst = compile_instance(load_preset("demo", 1))
+    with pytest.raises(HeuristicError, match="time_limit"):
+        construct_schedule(inst, allocate(inst).groups, time_limit=-1.0)

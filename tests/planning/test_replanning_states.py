@@ -1,0 +1,89 @@
+"""Replanning states with a high observed consumption rate (regressions).
+
+The heuristic used to answer "no valid route found" for one AUV mid-mission
+with 52-67 energy (above the 30 % refuel bound) and a consumption rate of
+0.16 on ``problem_1``: a fixed visit order left it in the dead zone between
+the refuel bound and the energy of the next long leg (or of the trip to the
+transmission centre), where it could neither refuel nor go on.  Feasible
+states now get a route; states where the AUV can take no first step at all
+are reported by ``diagnose()`` as stranded.
+"""
+
+from __future__ import annotations
+
+import pytest
+from missions import assert_valid_cpfleet
+
+from cpfleet.mission import GoalKind, Mission
+from cpfleet.planning.allocation import allocate
+from cpfleet.planning.diagnosis import diagnose, stranded_reason
+from cpfleet.planning.export import schedule_to_plan
+from cpfleet.planning.heuristic import construct_schedule
+from cpfleet.planning.instance import StepKind, compile_instance
+from cpfleet.planning.routes import coverage_problems
+from cpfleet.result import Status
+from cpfleet.scenarios import load_preset
+from cpfleet.simulator.replanning import AuvState, state_mission
+from cpfleet.solve import solve
+
+
+def _state(waypoint: str, energy: float, done_points: int) -> Mission:
+    """``problem_1`` with one AUV at ``waypoint``, rate 0.16, ob_1..ob_<done_points> done."""
+    mission = load_preset("problem_1", 1)
+    goals = tuple(
+        g
+        for g in mission.goals
+        if g.kind is GoalKind.DATA or int(g.target.split("_")[1]) > done_points
+    )
+    return state_mission(mission, {"rexrov1": AuvState(waypoint, energy, 0, 0, 0.16)}, None, goals)
+
+
+@pytest.mark.parametrize(
+    ("waypoint", "energy", "done_points"),
+    [
+        ("wp37", 60.0, 0),  # a full store must be sent where the trip leaves 37 energy
+        ("wp37", 60.0, 10),  # leaving the region with 45 energy, the next leg needs 53
+        ("wp15", 52.0, 10),
+        ("wp30", 63.0, 0),
+        ("wp7", 60.0, 20),
+        ("wp1", 67.0, 20),  # the only send is at the end: refuel first, then send
+    ],
+)
+def test_no_valid_route_found_at_high_consumption_rate(
+    waypoint: str, energy: float, done_points: int
+) -> None:
+    mission = _state(waypoint, energy, done_points)
+    instance = compile_instance(mission)
+    assert not diagnose(instance).infeasible
+    found = construct_schedule(instance, allocate(instance).groups)
+    assert coverage_problems(instance, found.schedule) == []
+    assert found.schedule.count(StepKind.REFUEL) >= 1
+    assert_valid_cpfleet(mission, schedule_to_plan(instance, found.schedule), val=False)
+
+
+@pytest.mark.parametrize(
+    ("waypoint", "energy", "done_points"),
+    [("wp25", 58.0, 20), ("wp1", 52.0, 0), ("wp7", 55.0, 20)],
+)
+def test_stranded_state_is_diagnosed(waypoint: str, energy: float, done_points: int) -> None:
+    # above the refuel bound, and every visit (and the TC) is out of reach
+    mission = _state(waypoint, energy, done_points)
+    instance = compile_instance(mission)
+    why = stranded_reason(instance, "rexrov1")
+    assert why is not None and "refuel bound" in why and waypoint in why
+    diagnosis = diagnose(instance)
+    assert diagnosis.infeasible
+    assert any(f.kind == "stranded" for f in diagnosis.findings)
+    result = solve(mission, time_limit=1.0, workers=1, check=False)
+    assert result.status is Status.INFEASIBLE
+    assert result.reason is not None and "stranded" in result.reason
+
+
+def test_stranded_needs_every_first_step_blocked() -> None:
+    # the same place with a little more energy reaches an image visit, then refuels
+    instance = compile_instance(_state("wp25", 66.0, 20))
+    assert stranded_reason(instance, "rexrov1") is None
+    # at or below the refuel bound the AUV refuels first
+    low = compile_instance(_state("wp25", 25.0, 20))
+    assert stranded_reason(low, "rexrov1") is None
+    assert not diagnose(low).infeasible
