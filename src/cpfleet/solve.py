@@ -461,12 +461,16 @@ def solve(
         candidates.extend((c.makespan, "heuristic", c.schedule, c.export) for c in found)
         best_found = min(found, key=lambda c: c.makespan)
         heuristic_schedule = best_found.schedule
-        if best_found.hinted:
-            # CP-SAT's ga mode keeps each group on the hinted schedule's AUV
-            allocation = Allocation(
-                groups={a: tuple(sorted(g)) for a, g in best_found.assignment.items()},
-                unassigned=allocation.unassigned,
-            )
+        moved = {
+            a.name: tuple(sorted(best_found.assignment.get(a.name, ()))) for a in instance.auvs
+        }
+        if moved != {
+            a.name: tuple(sorted(allocation.groups.get(a.name, ()))) for a in instance.auvs
+        }:
+            # The heuristic moved groups (to fit energy or storage, or from a
+            # hint): CP-SAT's ga mode, the bound and the reported allocation
+            # follow the schedule's assignment, so the plan stays within them.
+            allocation = Allocation(groups=moved, unassigned=allocation.unassigned)
     if mode == "ga":
         allowed: dict[str, tuple[int, ...]] = allocation.allowed()
     else:
@@ -581,6 +585,9 @@ def solve(
         else:
             plan_valid, check_report = _check(domain_file, problem_text, plan)
     timed = exported.timed_schedule(schedule)
+    followed = {a.name: tuple(sorted(schedule.allocation().get(a.name, []))) for a in instance.auvs}
+    if followed != {a.name: tuple(allocation.groups.get(a.name, ())) for a in instance.auvs}:
+        allocation = Allocation(groups=followed, unassigned=allocation.unassigned)
     return Result(
         status=status,
         solver=solver,
