@@ -48,7 +48,7 @@ from cpfleet.pddl.formula import (
     parse_typed_list,
     split_typed_symbols,
 )
-from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs
+from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs, read_pddl_text
 
 __all__ = [
     "SUPPORTED_REQUIREMENTS",
@@ -708,12 +708,5 @@ def parse_domain(text: str, source: str = "<string>") -> Domain:
 def read_domain(path: str | Path) -> Domain:
     """Read and parse a PDDL domain file (see :func:`parse_domain`)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise PddlSyntaxError("file not found", source=p) from None
-    except UnicodeDecodeError as exc:
-        raise PddlSyntaxError(f"not a UTF-8 text file ({exc.reason})", source=p) from None
-    except OSError as exc:
-        raise PddlSyntaxError(f"cannot read file ({exc.strerror})", source=p) from None
+    text = read_pddl_text(p)
     return parse_domain(text, str(p))

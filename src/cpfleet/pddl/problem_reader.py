@@ -72,7 +72,7 @@ from cpfleet.mission import (
     Waypoint,
 )
 from cpfleet.pddl.problem_writer import COMMENT_PREFIX, CONSTANT_FUNCTIONS, DOMAIN_NAMES
-from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs
+from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs, read_pddl_text
 
 __all__ = ["CPFLEET_TYPES", "FUNCTIONS", "PREDICATES", "parse_problem", "read_problem"]
 
@@ -232,14 +232,7 @@ def parse_problem(
 def read_problem(path: str | Path, *, known_types: Collection[str] | None = None) -> Mission:
     """Read the PDDL problem file ``path`` (UTF-8); see :func:`parse_problem`."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise PddlSyntaxError("file not found", source=p) from None
-    except UnicodeDecodeError as exc:
-        raise PddlSyntaxError(f"not a UTF-8 text file ({exc.reason})", source=p) from None
-    except OSError as exc:
-        raise PddlSyntaxError(f"cannot read file ({exc.strerror})", source=p) from None
+    text = read_pddl_text(p)
     return _parse(text, str(p), known_types)
 
 

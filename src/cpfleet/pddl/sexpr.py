@@ -19,6 +19,7 @@ __all__ = [
     "expect_list",
     "expect_symbol",
     "parse_sexprs",
+    "read_pddl_text",
     "read_sexprs",
 ]
 
@@ -132,18 +133,28 @@ def parse_sexprs(text: str, source: str = "<string>") -> list[SExpr]:
     return top
 
 
-def read_sexprs(path: str | Path) -> list[SExpr]:
-    """Read and parse a PDDL file (see :func:`parse_sexprs`)."""
+def read_pddl_text(path: str | Path) -> str:
+    """The text of a PDDL file (UTF-8, a byte-order mark tolerated).
+
+    Raises
+    ------
+    PddlSyntaxError
+        When the file is missing, unreadable or not UTF-8 text, naming it.
+    """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        return p.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise PddlSyntaxError("file not found", source=p) from None
     except UnicodeDecodeError as exc:
         raise PddlSyntaxError(f"not a UTF-8 text file ({exc.reason})", source=p) from None
     except OSError as exc:
         raise PddlSyntaxError(f"cannot read file ({exc.strerror})", source=p) from None
-    return parse_sexprs(text, str(p))
+
+
+def read_sexprs(path: str | Path) -> list[SExpr]:
+    """Read and parse a PDDL file (see :func:`parse_sexprs`)."""
+    return parse_sexprs(read_pddl_text(path), str(path))
 
 
 def expect_list(node: SExpr, what: str, source: str) -> SList:

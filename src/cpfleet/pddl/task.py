@@ -46,7 +46,7 @@ from cpfleet.pddl.formula import (
     parse_numeric_expression,
     parse_typed_list,
 )
-from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs
+from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs, read_pddl_text
 
 __all__ = [
     "InitValue",
@@ -436,12 +436,5 @@ def parse_problem(text: str, domain: Domain, source: str = "<string>") -> Proble
 def read_problem(path: str | Path, domain: Domain) -> Problem:
     """Read and parse a PDDL problem file (see :func:`parse_problem`)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise PddlSyntaxError("file not found", source=p) from None
-    except UnicodeDecodeError as exc:
-        raise PddlSyntaxError(f"not a UTF-8 text file ({exc.reason})", source=p) from None
-    except OSError as exc:
-        raise PddlSyntaxError(f"cannot read file ({exc.strerror})", source=p) from None
+    text = read_pddl_text(p)
     return parse_problem(text, domain, str(p))
