@@ -16,6 +16,7 @@ __all__ = [
     "CpfleetWarning",
     "IgnoredInputWarning",
     "MissionError",
+    "MissionFormatError",
     "PddlSyntaxError",
     "PlanFormatError",
     "UnsupportedPddlError",
@@ -87,6 +88,14 @@ class CpfleetInputError(CpfleetError, ValueError):
 
 class MissionError(CpfleetInputError):
     """A mission (or one of its parts) holds an invalid value or reference."""
+
+
+class MissionFormatError(CpfleetInputError):
+    """A mission JSON document is malformed.
+
+    Bad JSON syntax, a wrong schema or version, or a key that is missing,
+    unknown, duplicated or of the wrong JSON type.
+    """
 
 
 class PddlSyntaxError(CpfleetInputError):

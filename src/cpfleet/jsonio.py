@@ -46,7 +46,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
-from cpfleet.exceptions import CpfleetInputError, MissionError
+from cpfleet.exceptions import CpfleetInputError, MissionError, MissionFormatError
 from cpfleet.mission import (
     ASV,
     AUV,
@@ -112,14 +112,6 @@ _TOP_REQUIRED = frozenset(
         "goals",
     }
 )
-
-
-class MissionFormatError(CpfleetInputError):
-    """A mission JSON document is malformed.
-
-    Bad JSON syntax, a wrong schema or version, or a key that is missing,
-    unknown, duplicated or of the wrong JSON type.
-    """
 
 
 # ---------------------------------------------------------------------------
