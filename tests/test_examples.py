@@ -12,7 +12,12 @@ EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.py"
 
 
 def test_there_are_examples() -> None:
-    assert {p.name for p in EXAMPLES} >= {"generate_preset.py", "write_problem.py"}
+    assert {p.name for p in EXAMPLES} >= {
+        "generate_preset.py",
+        "read_problem.py",
+        "write_problem.py",
+        "quickstart.py",
+    }
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=[p.name for p in EXAMPLES])
