@@ -3,6 +3,7 @@
 Usage::
 
     python benchmarks/paper_problems.py [--time-limit S] [--workers W] [--problems p1 p2 ...]
+        [--robots 1 2 3] [--modes ga joint] [--seed N] [--deterministic]
 
 For each run it prints the status, the time to the first plan and of the whole
 solve, the makespan, the lower bound, the gap and the verdict of cpfleet's
@@ -29,6 +30,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--problems", nargs="*", default=list(PROBLEMS))
     parser.add_argument("--robots", nargs="*", type=int, default=[1, 2, 3])
     parser.add_argument("--modes", nargs="*", default=["ga", "joint"])
+    parser.add_argument(
+        "--deterministic", action="store_true", help="reproducible CP-SAT search (one worker)"
+    )
     args = parser.parse_args(argv)
     header = (
         f"{'problem':10s} {'auvs':>4s} {'mode':5s} {'status':10s} {'solver':9s} "
@@ -47,6 +51,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     time_limit=args.time_limit,
                     seed=args.seed,
                     workers=args.workers,
+                    deterministic=args.deterministic,
                 )
                 first = (
                     f"{r.first_solution_seconds:8.2f}"

@@ -100,6 +100,15 @@ def simple_lower_bound(
     where ``F_a`` are the groups only ``a`` may do, ``K`` the number of AUVs
     with work and ``t_send`` one send when the mission has a data goal.
     Every AUV's actions are sequential, so each term is at most the makespan.
+
+    The second term also counts the transmissions the stores force: a store
+    of capacity ``C`` and initial level ``l_0`` collecting ``U`` units is sent
+    ``r >= ceil((l_0 + U) / C) - 1`` times (a send needs it exactly full and
+    empties it), each send lasting ``t_send``; no two sends of one store
+    happen without a visit in between, so the AUV navigates into the TC at
+    least ``max(r_image, r_sample)`` times, each navigation at least
+    ``in_a(TC)`` and a different leg from the entries into the goals'
+    waypoints.
     """
     mission = instance.mission
     names = [a.name for a in instance.auvs]
@@ -157,12 +166,33 @@ def simple_lower_bound(
             best = min(best, reach / mission.auv(auv).speed * taf + d)
         if math.isfinite(best):
             terms.append(best)
+
+    def least_sends(level: int, units: int, capacity: int) -> int:
+        return max(0, -(-(level + units) // max(capacity, 1)) - 1)
+
+    def stations(auv: str, groups: list[int]) -> float:
+        # sends forced by the stores, and a navigation into the TC per run of them
+        tc = instance.transmission_centre
+        v = mission.auv(auv)
+        opts = [o for g in groups if (o := instance.option(auv, g)) is not None]
+        units_i = sum(o.image_units for o in opts)
+        units_s = sum(o.sample_units for o in opts)
+        need_i = least_sends(v.initial_image_data, units_i, v.image_capacity)
+        need_s = least_sends(v.initial_sample_data, units_s, v.sample_capacity)
+        if tc is None or not (need_i or need_s):
+            return 0.0
+        legs = max(need_i, need_s)
+        # one ms less per leg: exported durations are rounded to the nearest ms
+        leg = max(0.0, entry(auv, tc) - 0.001)
+        return (need_i + need_s) * grid_down(instance.send_duration()) + legs * leg
+
     # groups only one AUV may do
     for auv in names:
         forced = [g for g, auvs in allowed_by_group.items() if auvs == [auv]]
         if forced:
             work = sum(dur(auv, g) or 0.0 for g in forced)
             work += sum(entry(auv, w) for w in {instance.groups[g].waypoint for g in forced})
+            work += stations(auv, forced)
             terms.append(work)
     # total work over the fleet
     busy = {a for auvs in allowed_by_group.values() for a in auvs}

@@ -22,6 +22,7 @@ from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning.export import export_schedule
 from cpfleet.planning.instance import PlanningInstance
+from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Schedule, Step
 from cpfleet.resources import domain_path
 from cpfleet.val import val_check_plan
@@ -105,6 +106,68 @@ def brute_force_goal_orders(
                 makespan = export_schedule(instance, schedule).makespan
             except ValueError:
                 continue
+            if best is None or makespan < best:
+                best = makespan
+    assert best is not None
+    return best
+
+
+def brute_force_routes(instance: PlanningInstance, auv: str, groups: Sequence[int]) -> Fraction:
+    """Least exported makespan of one AUV over every route of ``groups``.
+
+    Every order of the visits, and in every gap (after a visit) nothing, a
+    transmission (of the image store, the sample store or both), a refuel, or
+    a transmission and a refuel in either order; the route must pass
+    :func:`~cpfleet.planning.routes.evaluate_route`.  Only for a handful of
+    groups (the routes grow as ``n! * 11**n``).
+    """
+    tc = instance.transmission_centre
+    vehicle = instance.mission.auv(auv)
+    best: Fraction | None = None
+    for order in itertools.permutations(groups):
+        sends = ("I", "S", "B")
+        choices = ("", "R", *sends, *(t + "R" for t in sends), *("R" + t for t in sends))
+        for gaps in itertools.product(choices, repeat=len(order)):
+            route: list[Step] = []
+            image, sample = vehicle.initial_image_data, vehicle.initial_sample_data
+            here = vehicle.start
+            ok = True
+            for g, gap in zip(order, gaps, strict=True):
+                option = instance.option(auv, g)
+                assert option is not None
+                route.append(Step.goal(g, option.waypoint))
+                here = option.waypoint
+                image += option.image_units
+                sample += option.sample_units
+                for station in gap:
+                    if station != "R":
+                        send_i, send_s = station in "IB", station in "SB"
+                        if (
+                            tc is None
+                            or (send_i and image != vehicle.image_capacity)
+                            or (send_s and sample != vehicle.sample_capacity)
+                        ):
+                            ok = False
+                            break
+                        route.append(Step.transmit(tc, image=send_i, sample=send_s))
+                        image = 0 if send_i else image
+                        sample = 0 if send_s else sample
+                        here = tc
+                    else:
+                        dock = instance.refuel_dock(auv, here)
+                        if dock is None:
+                            ok = False
+                            break
+                        route.append(Step.refuel(dock))
+                        here = dock
+                if not ok:
+                    break
+            if not ok or not evaluate_route(instance, auv, route).feasible:
+                continue
+            schedule = Schedule(
+                {a.name: (tuple(route) if a.name == auv else ()) for a in instance.auvs}
+            )
+            makespan = export_schedule(instance, schedule).makespan
             if best is None or makespan < best:
                 best = makespan
     assert best is not None

@@ -127,12 +127,15 @@ def solve_subproblems(
     seed: int,
     workers: int,
     deterministic: bool,
+    lows: Mapping[str, int] | None = None,
 ) -> list[SubResult]:
     """Solve each working AUV's subproblem with ``budget`` seconds in total.
 
     The AUV ending last in the hint goes first with half the budget (with
     more than two AUVs), then each gets an equal share of what is left; a
-    subproblem solved early leaves its time to the next ones.
+    subproblem solved early leaves its time to the next ones.  ``lows`` are
+    known lower bounds (ticks) on the AUVs' subproblems, e.g. the routing
+    relaxation's (:mod:`~cpfleet.solvers.ortools.relaxation`).
     """
     working = [a for a, gs in allowed.items() if gs]
     if hint is not None:
@@ -165,7 +168,10 @@ def solve_subproblems(
             assignment = assign_schedule(network, own)
             if assignment.feasible:
                 network = replace(network, horizon=min(network.horizon, assignment.makespan))
-        built = CpModelBuilder(network).build()
+        low = (lows or {}).get(auv, 0)
+        if assignment is not None and assignment.feasible:
+            low = min(low, assignment.makespan)
+        built = CpModelBuilder(network, makespan_low=low).build()
         if assignment is not None:
             pairs = hint_pairs(assignment, network, built.variables)
         solver, status = run(built, pairs, share, seed, workers, deterministic)

@@ -5,22 +5,33 @@
 1. checks what can be decided without search (visit groups nobody may
    perform, a data goal no AUV can serve, visits unreachable even with a full
    battery), reporting those missions infeasible with the reason;
-2. derives the copy counts (:func:`~cpfleet.solvers.ortools.bounds.copy_counts`),
+2. bounds the makespan from below with the routing relaxation
+   (:mod:`~cpfleet.solvers.ortools.relaxation`: travel, forced transmissions
+   and refuels, per AUV and for the fleet); the bound is the model's makespan
+   floor and is reported whenever CP-SAT's own bound is lower;
+3. improves the hint: each AUV's storage-aware relaxed order
+   (:mod:`~cpfleet.solvers.ortools.ordering`) is completed by the
+   constructive heuristic, and the result (or its routes mixed with the
+   hint's) replaces the hint when its exported makespan is smaller;
+4. derives the copy counts (:func:`~cpfleet.solvers.ortools.bounds.copy_counts`),
    builds the graphs and the model;
-3. with several AUVs, solves each AUV's subproblem
+5. with several AUVs, solves each AUV's subproblem
    (:mod:`~cpfleet.solvers.ortools.decomposition`): with a fixed allocation
-   the largest subproblem bound is a lower bound of the whole mission, and the
-   subproblems' routes side by side replace the hint when they are better;
-4. turns the hint into a complete assignment of every variable
+   the largest subproblem bound is a lower bound of the whole mission; when
+   CP-SAT assigns the groups, the subproblems follow the hint's allocation
+   and only improve the hint; the subproblems' routes side by side replace
+   the hint when they are better;
+6. turns the hint into a complete assignment of every variable
    (:mod:`~cpfleet.solvers.ortools.assignment`) and uses its makespan as the
    horizon when it is feasible in the model;
-5. minimises the makespan, then, with the remaining time, the total distance
+7. minimises the makespan, then, with the remaining time, the total distance
    at that makespan (:mod:`~cpfleet.solvers.ortools.objective`);
-6. decodes the schedule, and reports a lower bound valid for the exact times.
+8. decodes the schedule, and reports a lower bound valid for the exact times.
 
-Time budget: the subproblems get 40 % of the limit with a fixed allocation
-(20 % when CP-SAT assigns the groups), the makespan phase 85 % of the rest
-unless it finishes earlier, the distance phase what is left.
+Time budget: the relaxation's bound 5 % of the limit (at most 2 s), the
+relaxed orders 15 %, the subproblems 40 % of what is left with a fixed
+allocation (20 % when CP-SAT assigns the groups), the makespan phase 85 % of
+the rest unless it finishes earlier, the distance phase what is left.
 
 Determinism
 -----------
@@ -45,7 +56,10 @@ from typing import Literal
 from ortools.sat.python import cp_model
 
 from cpfleet.plan.timed_plan import to_fraction
+from cpfleet.planning.export import Export, ScheduleError, export_schedule
+from cpfleet.planning.heuristic import HeuristicError, construct_schedule
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance
+from cpfleet.planning.routes import coverage_problems
 from cpfleet.planning.schedule import Schedule
 from cpfleet.solvers.ortools.assignment import (
     Assignment,
@@ -74,6 +88,8 @@ from cpfleet.solvers.ortools.network import (
     build_network,
 )
 from cpfleet.solvers.ortools.objective import minimise_distance
+from cpfleet.solvers.ortools.ordering import relaxed_orders
+from cpfleet.solvers.ortools.relaxation import relaxation_bound
 
 __all__ = [
     "CpOutcome",
@@ -94,6 +110,13 @@ DECOMPOSITION_SHARE_JOINT = 0.2
 
 #: Share of the remaining time given to the makespan phase when it does not finish.
 MAKESPAN_SHARE = 0.85
+
+#: Share of the time limit (and most seconds) for the routing relaxation's bound.
+RELAXATION_SHARE = 0.05
+RELAXATION_MAX = 2.0
+
+#: Share of the time limit for the storage-aware relaxed orders (hint improvement).
+ORDERING_SHARE = 0.15
 
 
 @dataclass(frozen=True, slots=True)
@@ -414,6 +437,85 @@ def _total_distance(network: Network, visits: Mapping[str, list[Visit]]) -> Frac
     return total
 
 
+def _reorder_hint(
+    instance: PlanningInstance,
+    allocation: Mapping[str, Collection[int]],
+    hint: Schedule,
+    budget: float,
+    seed: int,
+    workers: int,
+    deterministic: bool,
+) -> tuple[Schedule | None, float]:
+    """A better schedule than ``hint`` over ``allocation``, and the deterministic time used.
+
+    Each AUV's storage-aware relaxed order (:mod:`~cpfleet.solvers.ortools.ordering`)
+    is completed by the constructive heuristic; of the hint, the new
+    schedule and the two mixed route by route (each AUV keeping whichever of
+    its two routes ends first), the one with the smallest exported makespan
+    is returned, or ``None`` when that is the hint.
+    """
+    try:
+        current = export_schedule(instance, hint)
+    except ScheduleError:
+        return None, 0.0
+    ends = _route_ends(current)
+    slowest = sorted(ends, key=lambda a: -ends[a])
+    results = relaxed_orders(
+        instance,
+        {a: sorted(gs) for a, gs in allocation.items()},
+        hint.routes,
+        time_limit=budget,
+        seed=seed,
+        workers=workers,
+        deterministic=deterministic,
+        first=slowest[:1],
+    )
+    used = sum(r.deterministic_time for r in results)
+    orders = {r.auv: r.order for r in results if r.order}
+    if not orders:
+        return None, used
+    try:
+        built = construct_schedule(
+            instance, {a: sorted(gs) for a, gs in allocation.items()}, orders=orders
+        )
+        fresh = export_schedule(instance, built.schedule)
+    except (HeuristicError, ScheduleError):
+        return None, used
+    fresh_ends = _route_ends(fresh)
+    mixed = Schedule(
+        {
+            a: (
+                built.schedule.routes.get(a, ())
+                if fresh_ends.get(a, Fraction(0)) < ends.get(a, Fraction(0))
+                else hint.routes.get(a, ())
+            )
+            for a in {*hint.routes, *built.schedule.routes}
+        }
+    )
+    best, best_makespan = None, current.makespan
+    for candidate in (built.schedule, mixed):
+        if coverage_problems(instance, candidate):
+            continue
+        # the routes' planned starts may come from different schedules, so
+        # the ASV and the channel serve in planned order or first come first served
+        for order in ("auto", "dispatch"):
+            try:
+                exported = export_schedule(instance, candidate, order=order)
+            except ScheduleError:
+                continue
+            if exported.makespan < best_makespan:
+                best, best_makespan = exported.timed_schedule(candidate), exported.makespan
+    return best, used
+
+
+def _route_ends(exported: Export) -> dict[str, Fraction]:
+    """When each AUV's last step ends in an exported plan."""
+    ends: dict[str, Fraction] = {}
+    for (auv, _), (_, end) in exported.step_times.items():
+        ends[auv] = max(ends.get(auv, Fraction(0)), end)
+    return ends
+
+
 def _asv_distance(network: Network, order: list[int]) -> Fraction:
     if network.asv is None:
         return Fraction(0)
@@ -488,30 +590,70 @@ def solve_cp(
     clean, reason = _clean_allowed(instance, allowed)
     if reason is not None:
         return infeasible(reason)
+    spent = 0.0  # budget used so far (deterministic seconds when deterministic)
+    notes: list[str] = []
+
+    # the routing relaxation's bound (valid for every schedule of the allowed groups)
+    t_relax = time.perf_counter()
+    relax = relaxation_bound(
+        instance,
+        clean,
+        time_limit=min(RELAXATION_SHARE * time_limit, RELAXATION_MAX),
+        seed=seed,
+    )
+    spent += relax.deterministic_time if deterministic else time.perf_counter() - t_relax
+    relax_ticks = math.floor(relax.makespan * TICKS_PER_SECOND)
+
+    # better visit orders from the storage-aware relaxation, completed by the heuristic
+    fixed = all(
+        len([a for a, gs in clean.items() if g in gs]) == 1 for g in range(instance.group_count)
+    )
+    if hint is not None:
+        t_order = time.perf_counter()
+        improved, used = _reorder_hint(
+            instance,
+            clean if fixed else hint.allocation(),
+            hint,
+            time_limit * ORDERING_SHARE,
+            seed,
+            workers,
+            deterministic,
+        )
+        spent += used if deterministic else time.perf_counter() - t_order
+        if improved is not None:
+            hint = improved
+            notes.append("hint improved by the storage-aware routing relaxation")
+
     counts = copy_counts(instance, clean, hint)
-    notes = list(counts.notes)
+    notes += list(counts.notes)
     network = build_network(instance, clean, counts.docks, counts.tcs, horizon=0)
     network = replace(network, horizon=serial_horizon(network))
     reason = _structural_reason(network)
     if reason is not None:
         return infeasible(reason)
-    spent = 0.0  # budget used so far (deterministic seconds when deterministic)
 
-    # decomposition: per-AUV subproblems for a bound and a better hint
-    fixed = all(len(m) == 1 for m in network.groups.values())
+    # decomposition: per-AUV subproblems for a bound (fixed allocation) and a
+    # better hint; when CP-SAT assigns the groups, over the hint's allocation
     working = [a for a, gs in clean.items() if gs]
-    sub_bound = 0
-    if len(working) > 1:
+    sub_bound = relax_ticks
+    sub_allowed: Mapping[str, Collection[int]] | None = clean if fixed else None
+    if not fixed and hint is not None:
+        sub_allowed = {a: list(gs) for a, gs in hint.allocation().items()}
+    if len(working) > 1 and sub_allowed is not None:
         share = DECOMPOSITION_SHARE if fixed else DECOMPOSITION_SHARE_JOINT
+        lows = (
+            {a: math.floor(b * TICKS_PER_SECOND) for a, b in relax.per_auv.items()} if fixed else {}
+        )
         subs = solve_subproblems(
             instance,
-            clean,
+            {a: list(gs) for a, gs in sub_allowed.items()},
             counts,
             hint,
-            time_limit * share,
+            max(time_limit - spent, 0.01) * share,
             seed,
             workers,
             deterministic,
+            lows=lows,
         )
         spent += sum(r.seconds for r in subs) if not deterministic else 0.0
         if deterministic:
@@ -520,7 +662,7 @@ def solve_cp(
             # one tick per ASV leg for distances rounded to 4 decimals, which
             # may break the triangle inequality by a fraction of a tick
             slack = len(network.asv.copies) if network.asv is not None else 0
-            sub_bound = max(0, max(r.bound for r in subs) - slack)
+            sub_bound = max(sub_bound, max(r.bound for r in subs) - slack)
         combined = combined_schedule(instance, subs, hint)
         if combined is not None:
             candidate = assign_schedule(network, combined)
@@ -545,7 +687,8 @@ def solve_cp(
 
     def bound_of(raw: float) -> Fraction:
         ticks = max(math.ceil(raw - 1e-6), static)
-        return max(Fraction(0), (Fraction(ticks) - err) / TICKS_PER_SECOND)
+        model_bound = max(Fraction(0), (Fraction(ticks) - err) / TICKS_PER_SECOND)
+        return max(model_bound, relax.makespan)
 
     pairs = hint_pairs(assignment, network, built.variables) if assignment is not None else []
     hint_used = bool(pairs)

@@ -1,0 +1,510 @@
+"""A lower bound from a routing relaxation: travel, transmissions and refuels.
+
+The CP-SAT model's own bound is weak because time, battery and storage only
+propagate through enforced constraints.  This module bounds the makespan from
+below by a separate computation that keeps what dominates the missions (the
+travel between goals, the round trips to the transmission centre forced by
+the stores, the refuels forced by the battery) and drops everything else.
+
+Walks
+-----
+Write an AUV's route as the walk of the waypoints where its steps happen:
+its start, then for every step the waypoint of the step (a goal visit's
+waypoint, the TC for a transmission, the dock for a refuel).  Every leg of the
+walk is a navigation or the travel part of a ``rexrov_refuelling``, both at
+the AUV's speed, so the route lasts at least
+
+.. math:: T \\ge \\sigma L + A + S\\,t_{send} + R\\,(t_{recharge} + t_{undock})
+
+with ``sigma`` the seconds per metre (``time_addition_factor / speed``),
+``L`` the walk's length, ``A`` the visits' action durations, ``S`` the sends
+and ``R`` the refuels (waits and separations only add time).
+
+Lengths are measured in the *metric closure* ``d*`` of the mission's
+distances (shortest paths), which is never longer than a leg and satisfies
+the triangle inequality, so removing a node from a walk never lengthens it.
+
+**Removing the docks.**  A refuel is never followed by another (refuelling
+needs ``e <= threshold * capacity`` and leaves ``capacity - undock``), and
+an optimal route never ends with one (dropping it keeps the route valid), so
+every dock occurrence sits between two other nodes ``p`` and ``q``; removing
+it shortens the walk by its detour ``d*(p, dock) + d*(dock, q) - d*(p, q) >=
+delta``, the least such detour over every ``p`` the AUV may refuel from
+(its start, its goals' waypoints, the TC) and every ``q`` (its goals'
+waypoints, the TC).
+
+**Runs at the TC.**  After the docks are removed, call a *run* a maximal
+sequence of TC occurrences with no goal visit in between; merging each run
+into one node never lengthens the walk.  A send needs its store exactly full
+and empties it, so a store of capacity ``C`` and initial level ``l_0`` that
+collects ``U`` units is sent at least ``r = ceil((l_0 + U - C) / C)^+``
+times, and at most one of its sends has no later visit collecting that kind
+(after such a send the store stays empty).  Within a run each store is sent
+at most once, so at least ``N = max(r_image, r_sample)`` runs are followed by
+a goal visit; at most ``N`` runs are kept (removing a run never lengthens the
+walk) and a run cannot come first unless a store starts full.
+
+What is left is a walk from the start through every visit group once (groups
+at one waypoint are ``d* = 0`` apart) and through ``N`` TC nodes, no two
+adjacent and none last: a travelling-salesman path with copies, solved (or
+bounded) by CP-SAT with a circuit constraint, whose proven bound ``L_0``
+gives
+
+.. math:: L \\ge L_0 + R\\,\\delta
+
+**Refuels.**  A refuel from ``p`` needs ``e >= d(p, dock) rate`` and leaves
+``after = capacity - undock``, so it returns at most ``after - rate
+d(p, dock)``; navigations drain ``rate`` per metre, visits and sends their
+actions' drain ``W``, and the battery ends at ``E_f >= 0`` (at least
+``min(reserve, after)`` less the drain of the steps at one waypoint, when the
+route navigates: the last navigation leaves ``reserve``).  Summing,
+
+.. math:: e_0 + R\\,\\mathit{after} \\ge \\mathit{rate}\\,L + W + E_f, \\qquad
+          R \\ge \\left\\lceil \\frac{\\mathit{rate}\\,(L_0 + R\\,\\delta) + W
+          + E_f - e_0}{\\mathit{after}} \\right\\rceil^+
+
+whose least solution is found by iterating from ``R = 0``.  ``T`` grows with
+``L`` and ``R``, so these lower values give a lower bound on ``T``.
+
+Fleet
+-----
+For the whole fleet (``K`` AUVs with work, each route a walk from its own
+start) the same argument applies to the union of the walks: one circuit
+through every start, every group and ``N`` TC nodes, where the arcs back to
+a start cost nothing (each start begins one AUV's walk).  With stores of
+capacity at most ``C``, ``sum_a r_a >= ceil((sum_a l_0 + U) / C) - K``.
+The AUVs' times add up, the smallest speed, drain and recharge factors are
+taken, and
+
+.. math:: \\mathit{makespan} \\ge \\frac{1}{K} \\sum_a T_a
+
+Per AUV, the groups only that AUV may perform (in ``ga`` mode: its whole
+allocation) give ``makespan >= T_a``.
+
+Exported plans round each duration to the nearest millisecond, so the bound
+is lowered by one millisecond per action the route may hold.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+from ortools.sat.python import cp_model
+
+from cpfleet.plan.timed_plan import to_fraction
+from cpfleet.planning.instance import PlanningInstance
+
+__all__ = [
+    "RelaxationBound",
+    "WalkBound",
+    "least_sends",
+    "metric_closure",
+    "relaxation_bound",
+    "walk_bound",
+]
+
+#: Walk lengths are bounded in integer centimetres (each leg rounded down).
+_CM = 100
+
+
+def least_sends(initial: int, units: int, capacity: int) -> int:
+    """Sends a store needs at least: ``ceil((initial + units - capacity) / capacity)^+``."""
+    if capacity <= 0:
+        return 0
+    return max(0, -(-(initial + units - capacity) // capacity))
+
+
+def metric_closure(instance: PlanningInstance) -> tuple[dict[str, int], np.ndarray]:
+    """Shortest-path distances between every pair of waypoints (index, matrix)."""
+    mission = instance.mission
+    names = list(mission.waypoint_names)
+    index = {w: i for i, w in enumerate(names)}
+    n = len(names)
+    dist = np.full((n, n), np.inf)
+    for i, a in enumerate(names):
+        dist[i, i] = 0.0
+        for j, b in enumerate(names):
+            if i != j and mission.has_distance(a, b):
+                dist[i, j] = mission.distance(a, b)
+    for k in range(n):
+        dist = np.minimum(dist, dist[:, k, None] + dist[None, k, :])
+    return index, dist
+
+
+@dataclass(frozen=True)
+class WalkBound:
+    """A lower bound on the length of the relaxed walks.
+
+    Attributes
+    ----------
+    length
+        Metres: no walk of the relaxation is shorter.
+    optimal
+        Whether CP-SAT proved it is the shortest such walk.
+    deterministic_time
+        CP-SAT's deterministic time spent.
+    """
+
+    length: Fraction
+    optimal: bool
+    deterministic_time: float = 0.0
+
+
+def walk_bound(
+    starts: Sequence[int],
+    nodes: Sequence[int],
+    tc: int | None,
+    runs: int,
+    first_run: Sequence[bool],
+    closure: np.ndarray,
+    *,
+    time_limit: float,
+    seed: int = 0,
+    nonempty: bool = False,
+) -> WalkBound | None:
+    """Shortest set of walks, one from each start, through ``nodes`` and ``runs`` TC nodes.
+
+    ``starts`` and ``nodes`` are waypoint indices into ``closure`` (a node per
+    visit group); the TC nodes (waypoint ``tc``) are never adjacent, never
+    last, and never first unless ``first_run`` holds for that start.  With
+    ``nonempty`` every walk visits a node.  Returns ``None`` when no such
+    walks exist (TC nodes needed without a TC).
+
+    CP-SAT solves the circuit through every start, node and TC node in
+    which an arc into a start ends the previous walk at no cost; it runs one
+    worker for at most ``time_limit`` deterministic seconds, so the bound is
+    reproducible, and its proven objective bound is returned.
+    """
+    if runs > 0 and (tc is None or not nodes):
+        return None
+    k = len(starts)
+    if k == 0:
+        return WalkBound(Fraction(0), True) if not nodes and runs == 0 else None
+    if not nodes and runs == 0:
+        return WalkBound(Fraction(0), True)
+    if nonempty and len(nodes) < k:
+        return None
+    labels = [*starts, *nodes, *([tc] * runs if tc is not None else [])]
+    kinds = ["s"] * k + ["g"] * len(nodes) + ["t"] * runs
+    model = cp_model.CpModel()
+    arcs: list[tuple[int, int, cp_model.LiteralT]] = []
+    cost: list[tuple[int, cp_model.IntVar]] = []
+    for i, ki in enumerate(kinds):
+        for j, kj in enumerate(kinds):
+            if i == j:
+                continue
+            if kj == "s":
+                if ki == "t":
+                    continue  # a run is followed by a goal visit
+                if ki == "s" and nonempty:
+                    continue
+                c = 0
+            elif ki == "t" and kj == "t":
+                continue  # adjacent TC nodes are one run
+            elif ki == "s" and kj == "t" and not first_run[i]:
+                continue  # nothing to send before the first visit
+            else:
+                d = float(closure[labels[i], labels[j]])
+                if not math.isfinite(d):
+                    continue
+                c = math.floor(d * _CM)
+            lit = model.new_bool_var(f"x_{i}_{j}")
+            arcs.append((i, j, lit))
+            if c:
+                cost.append((c, lit))
+    model.add_circuit(arcs)
+    model.minimize(sum(c * x for c, x in cost))
+    solver = cp_model.CpSolver()
+    p = solver.parameters
+    p.num_workers = 1
+    p.random_seed = seed
+    p.max_deterministic_time = max(time_limit, 0.01)
+    p.max_time_in_seconds = 3 * max(time_limit, 0.01) + 1
+    p.linearization_level = 2
+    status = solver.solve(model)
+    dtime = float(solver.deterministic_time)
+    if status == cp_model.INFEASIBLE:
+        return None
+    if status == cp_model.OPTIMAL:
+        return WalkBound(Fraction(round(solver.objective_value), _CM), True, dtime)
+    bound = max(0, math.ceil(solver.best_objective_bound - 1e-6))
+    return WalkBound(Fraction(bound, _CM), False, dtime)
+
+
+@dataclass(frozen=True)
+class RelaxationBound:
+    """Lower bounds (seconds) from the routing relaxation (see the module docstring).
+
+    Attributes
+    ----------
+    makespan
+        The bound on the makespan: the largest of the others.
+    fleet
+        The fleet bound ``sum_a T_a / K``.
+    per_auv
+        ``T_a`` over the groups only AUV ``a`` may perform.
+    walks
+        The walk length bounds used, by AUV name and ``"fleet"``.
+    refuels, runs
+        Least refuels and TC runs used, by the same keys.
+    deterministic_time
+        CP-SAT's deterministic time spent on the walks.
+    """
+
+    makespan: Fraction
+    fleet: Fraction
+    per_auv: Mapping[str, Fraction] = field(default_factory=dict)
+    walks: Mapping[str, WalkBound] = field(default_factory=dict)
+    refuels: Mapping[str, int] = field(default_factory=dict)
+    runs: Mapping[str, int] = field(default_factory=dict)
+    deterministic_time: float = 0.0
+
+
+@dataclass(frozen=True)
+class _Pool:
+    """One or more AUVs treated together, with their groups."""
+
+    auvs: tuple[str, ...]
+    groups: tuple[int, ...]
+
+
+def _refuel_detour(
+    instance: PlanningInstance,
+    auvs: Collection[str],
+    froms: Collection[str],
+    tos: Collection[str],
+    index: Mapping[str, int],
+    closure: np.ndarray,
+) -> tuple[bool, Fraction]:
+    """Whether any of ``auvs`` may refuel from ``froms``, and the least detour (metres)."""
+    best = math.inf
+    for a in auvs:
+        for p in froms:
+            dock = instance.refuel_dock(a, p)
+            if dock is None:
+                continue
+            ip, idk = index[p], index[dock]
+            for q in tos:
+                iq = index[q]
+                detour = closure[ip, idk] + closure[idk, iq] - closure[ip, iq]
+                best = min(best, max(0.0, float(detour)))
+    if not math.isfinite(best):
+        return False, Fraction(0)
+    # rounded down to the centimetre, less one for the floating-point sums
+    return True, Fraction(max(0, math.floor(best * _CM) - 1), _CM)
+
+
+def _pool_bound(
+    instance: PlanningInstance,
+    pool: _Pool,
+    index: Mapping[str, int],
+    closure: np.ndarray,
+    time_limit: float,
+    seed: int,
+    nonempty: bool = False,
+) -> tuple[Fraction, WalkBound, int, int] | None:
+    """``(sum_a T_a, walk bound, least refuels, runs)`` of a pool, ``None`` without walks.
+
+    With ``nonempty`` every AUV of the pool has a goal visit.
+    """
+    mission = instance.mission
+    c = mission.constants
+    vehicles = [mission.auv(a) for a in pool.auvs]
+    k = len(vehicles)
+    tc = instance.transmission_centre
+    # stores and sends
+    cap_img = max(v.image_capacity for v in vehicles)
+    cap_smp = max(v.sample_capacity for v in vehicles)
+    units_img = units_smp = 0
+    actions = Fraction(0)
+    drain = Fraction(0)
+    for g in pool.groups:
+        options = [o for a in pool.auvs if (o := instance.option(a, g)) is not None]
+        if not options:
+            return None
+        units_img += min(o.image_units for o in options)
+        units_smp += min(o.sample_units for o in options)
+        actions += min(o.duration for o in options)
+        drain += min(o.energy_used for o in options)
+    init_img = sum(v.initial_image_data for v in vehicles)
+    init_smp = sum(v.initial_sample_data for v in vehicles)
+    if k == 1:
+        sends_img = least_sends(init_img, units_img, cap_img)
+        sends_smp = least_sends(init_smp, units_smp, cap_smp)
+    else:
+        sends_img = max(0, -(-(init_img + units_img) // cap_img) - k) if cap_img else 0
+        sends_smp = max(0, -(-(init_smp + units_smp) // cap_smp) - k) if cap_smp else 0
+    runs = max(sends_img, sends_smp)
+    sends = sends_img + sends_smp
+    if k > 1 and sends == 0 and instance.needs_transmission:
+        sends = 1  # someone sends once (possibly as the last step: no run needed)
+    # walks
+    starts = [index[v.start] for v in vehicles]
+    nodes = [index[instance.groups[g].waypoint] for g in pool.groups]
+    first = [
+        v.initial_image_data >= v.image_capacity or v.initial_sample_data >= v.sample_capacity
+        for v in vehicles
+    ]
+    tc_index = index[tc] if tc is not None else None
+    walk = walk_bound(
+        starts,
+        nodes,
+        tc_index,
+        runs,
+        first,
+        closure,
+        time_limit=time_limit,
+        seed=seed,
+        nonempty=nonempty,
+    )
+    if walk is None:
+        return None
+    # vehicle factors: the least of the pool
+    taf = to_fraction(c.time_addition_factor)
+    sigma = min(taf / to_fraction(v.speed) for v in vehicles)
+    rate = min(to_fraction(v.consumption_rate) for v in vehicles)
+    after = max(instance.energy_after_refuel(v.name) for v in vehicles)
+    e0 = sum((to_fraction(v.energy) for v in vehicles), Fraction(0))
+    send_drain = to_fraction(c.send_energy)
+    work_energy = drain + send_drain * sends
+    # a refuel's duration less its leg (a leg from a waypoint to itself takes no time)
+    recharge = min(instance.refuel_duration(v.name, v.start, v.start) for v in vehicles)
+    per_refuel = recharge + instance.undock_duration()
+    # final energy (one AUV only: the last navigation leaves the reserve)
+    final = Fraction(0)
+    froms = {v.start for v in vehicles} | {instance.groups[g].waypoint for g in pool.groups}
+    tos = {instance.groups[g].waypoint for g in pool.groups}
+    if tc is not None:
+        # a route may transmit more often than the stores force, and refuel from the TC
+        froms.add(tc)
+        tos.add(tc)
+    if k == 1:
+        v = vehicles[0]
+        navigates = any(
+            instance.groups[g].waypoint != v.start or (o is not None and o.must_navigate_in)
+            for g in pool.groups
+            for o in [instance.option(v.name, g)]
+        ) or (runs > 0 and tc != v.start)
+        if navigates:
+            at: dict[str, Fraction] = {}
+            for g in pool.groups:
+                o = instance.option(v.name, g)
+                assert o is not None
+                at[o.waypoint] = at.get(o.waypoint, Fraction(0)) + o.energy_used
+            if tc is not None:
+                at[tc] = at.get(tc, Fraction(0)) + 2 * send_drain
+            most = max(at.values(), default=Fraction(0))
+            final = max(
+                Fraction(0),
+                min(to_fraction(c.navigation_reserve), instance.energy_after_refuel(v.name)) - most,
+            )
+    can_refuel, delta = _refuel_detour(instance, pool.auvs, froms, tos, index, closure)
+    refuels = 0
+    if can_refuel and after > 0:
+        for _ in range(1000):
+            need = rate * (walk.length + refuels * delta) + work_energy + final - e0
+            least = max(0, math.ceil(need / after))
+            if least <= refuels:
+                break
+            refuels = least
+    length = walk.length + refuels * delta
+    total = sigma * length + actions + sends * instance.send_duration() + refuels * per_refuel
+    # exported durations are rounded to the ms: one ms per action the routes may hold
+    steps = 6 * len(pool.groups) + 3 * refuels + sends + runs + 2 * k
+    total -= Fraction(steps, 1000)
+    return max(Fraction(0), total), walk, refuels, runs
+
+
+def relaxation_bound(
+    instance: PlanningInstance,
+    allowed: Mapping[str, Collection[int]],
+    *,
+    time_limit: float = 2.0,
+    seed: int = 0,
+) -> RelaxationBound:
+    """Lower bounds on the makespan when AUV ``a`` may only do ``allowed[a]``.
+
+    See the module docstring for the relaxation and why it is valid.
+
+    Parameters
+    ----------
+    instance
+        The compiled mission.
+    allowed
+        Visit groups each AUV may perform (groups it has no option for are
+        ignored).
+    time_limit
+        Deterministic seconds for all the walk relaxations together: the
+        fleet's gets half, the AUVs' the rest in equal shares.
+    seed
+        CP-SAT's random seed.
+
+    Returns
+    -------
+    RelaxationBound
+        The bounds in seconds; 0 where the relaxation has no walks (an
+        infeasible mission).
+    """
+    index, closure = metric_closure(instance)
+    who: dict[int, list[str]] = {}
+    for vehicle in instance.auvs:
+        for g in sorted(set(allowed.get(vehicle.name, ()))):
+            if instance.option(vehicle.name, g) is not None:
+                who.setdefault(g, []).append(vehicle.name)
+    working = tuple(v.name for v in instance.auvs if any(v.name in w for w in who.values()))
+    forced: dict[str, list[int]] = {a: [] for a in working}
+    for g, names in sorted(who.items()):
+        if len(names) == 1:
+            forced[names[0]].append(g)
+    with_work = [a for a in working if forced[a]]
+    pooled = len(working) > 1
+    shares = len(with_work) + (2 if pooled else 0)
+    budget = time_limit / max(shares, 1)
+    per_auv: dict[str, Fraction] = {}
+    walks: dict[str, WalkBound] = {}
+    refuels: dict[str, int] = {}
+    runs: dict[str, int] = {}
+    spent = [0.0]
+
+    def count(found: tuple[Fraction, WalkBound, int, int] | None) -> None:
+        if found is not None:
+            spent[0] += found[1].deterministic_time
+
+    for a in with_work:
+        found = _pool_bound(instance, _Pool((a,), tuple(forced[a])), index, closure, budget, seed)
+        count(found)
+        if found is None:
+            continue
+        total, walk, r, n = found
+        per_auv[a], walks[a], refuels[a], runs[a] = total, walk, r, n
+    fleet = Fraction(0)
+    if pooled:
+        # every AUV works (sum / K), or at most K - 1 do (sum / (K - 1))
+        pool = _Pool(working, tuple(sorted(who)))
+        k = len(working)
+        free = _pool_bound(instance, pool, index, closure, budget, seed)
+        busy = _pool_bound(instance, pool, index, closure, budget, seed, nonempty=True)
+        count(free)
+        count(busy)
+        if free is not None:
+            fleet = free[0] / (k - 1)
+            walks["fleet"], refuels["fleet"], runs["fleet"] = free[1], free[2], free[3]
+            if busy is not None and busy[0] / k < fleet:
+                fleet = busy[0] / k
+                walks["fleet"], refuels["fleet"], runs["fleet"] = busy[1], busy[2], busy[3]
+    elif working and working[0] in per_auv:
+        fleet = per_auv[working[0]]
+    best = max([fleet, *per_auv.values()], default=Fraction(0))
+    return RelaxationBound(
+        makespan=best,
+        fleet=fleet,
+        per_auv=per_auv,
+        walks=walks,
+        refuels=refuels,
+        runs=runs,
+        deterministic_time=spent[0],
+    )

@@ -1,0 +1,206 @@
+"""The routing relaxation's lower bound and the storage-aware relaxed orders."""
+
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from tiny import brute_force_goal_orders, brute_force_routes, tiny_mission
+
+from cpfleet.planning.heuristic import construct_schedule
+from cpfleet.planning.instance import PlanningInstance, compile_instance
+from cpfleet.planning.routes import evaluate_route
+from cpfleet.solve import simple_lower_bound
+from cpfleet.solvers.ortools import solve_cp
+from cpfleet.solvers.ortools.ordering import relaxed_orders
+from cpfleet.solvers.ortools.relaxation import (
+    least_sends,
+    metric_closure,
+    relaxation_bound,
+    walk_bound,
+)
+
+
+def _everyone(instance: PlanningInstance) -> dict[str, list[int]]:
+    return {
+        a.name: [g.index for g in instance.groups if instance.option(a.name, g.index)]
+        for a in instance.auvs
+    }
+
+
+def test_least_sends_is_the_store_arithmetic() -> None:
+    assert least_sends(0, 5, 5) == 0  # filled exactly at the end: no send needed
+    assert least_sends(0, 6, 5) == 1
+    assert least_sends(0, 13, 5) == 2
+    assert least_sends(3, 3, 5) == 1
+    assert least_sends(0, 0, 5) == 0
+
+
+def test_walk_bound_on_a_line() -> None:
+    # waypoints on a line at 0, 10, 20 and a TC at -5
+    xs = np.array([0.0, 10.0, 20.0, -5.0])
+    closure = np.abs(xs[:, None] - xs[None, :])
+    plain = walk_bound([0], [1, 2], None, 0, [False], closure, time_limit=1.0)
+    assert plain is not None and plain.optimal and plain.length == 20
+    # one run at the TC between the visits: 0 -> 10 -> TC -> 20 (10 + 15 + 25)
+    one = walk_bound([0], [1, 2], 3, 1, [False], closure, time_limit=1.0)
+    assert one is not None and one.length == 50
+    # a run needs a visit after it, and two runs cannot be adjacent
+    assert walk_bound([0], [1], 3, 1, [False], closure, time_limit=1.0) is None
+    two = walk_bound([0], [1, 2, 2], 3, 2, [False], closure, time_limit=1.0)
+    # 0 -> 10 -> TC -> 20 -> TC -> 20
+    assert two is not None and two.length == 10 + 15 + 25 + 25 + 25
+    # two walks from the same start: the second may stay empty, or not
+    free = walk_bound([0, 0], [1, 2], None, 0, [False, False], closure, time_limit=1.0)
+    busy = walk_bound(
+        [0, 0], [1, 2], None, 0, [False, False], closure, time_limit=1.0, nonempty=True
+    )
+    assert free is not None and free.length == 20
+    assert busy is not None and busy.length == 30
+
+
+def test_metric_closure_is_shortest_paths() -> None:
+    inst = compile_instance(tiny_mission())
+    index, closure = metric_closure(inst)
+    n = len(index)
+    for i, j, k in itertools.product(range(n), repeat=3):
+        assert closure[i, j] <= closure[i, k] + closure[k, j] + 1e-9
+    assert closure[index["wp0"], index["wp1"]] == pytest.approx(30.0)
+
+
+CASES = {
+    "explores": {"goals": (("explore", 1), ("explore", 2), ("explore", 3))},
+    "one refuel": {
+        "goals": (("explore", 1), ("explore", 2), ("explore", 3)),
+        "initial_energy": 25.0,
+    },
+    "transmissions": {
+        "goals": (("image", 1), ("image", 2), ("image", 3), ("sample", 4)),
+        "image_capacity": 1,
+    },
+    "both": {
+        "goals": (("image", 1), ("explore", 2), ("image", 3)),
+        "image_capacity": 1,
+        "initial_energy": 30.0,
+    },
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bound_is_at_most_the_brute_force_optimum(case: str) -> None:
+    inst = compile_instance(tiny_mission(**CASES[case]))  # type: ignore[arg-type]
+    groups = [g.index for g in inst.groups]
+    best = brute_force_routes(inst, "rexrov1", groups)
+    relax = relaxation_bound(inst, {"rexrov1": groups})
+    assert 0 < relax.makespan <= best
+    assert relax.per_auv["rexrov1"] == relax.makespan
+    # and it is a real bound: above the simple one, within 10 % of the optimum
+    assert relax.makespan >= simple_lower_bound(inst, {"rexrov1": groups})
+    assert relax.makespan >= best * Fraction(9, 10)
+
+
+def test_bound_counts_the_forced_transmissions_and_refuels() -> None:
+    inst = compile_instance(tiny_mission(**CASES["both"]))  # type: ignore[arg-type]
+    groups = [g.index for g in inst.groups]
+    relax = relaxation_bound(inst, {"rexrov1": groups})
+    # two image units in a store of one: one run at the TC; 30 % of the battery: a refuel
+    assert relax.runs["rexrov1"] == 1
+    assert relax.refuels["rexrov1"] == 1
+    assert relax.walks["rexrov1"].optimal
+
+
+def test_fleet_bound_is_at_most_the_joint_optimum() -> None:
+    goals = (("explore", 1), ("explore", 2), ("explore", 3))
+    inst = compile_instance(tiny_mission(goals=goals, auvs=2))
+    allocations = []
+    for mask in range(8):
+        mine = [g for g in range(3) if mask >> g & 1]
+        allocations.append({"rexrov1": mine, "rexrov2": [g for g in range(3) if g not in mine]})
+    best = brute_force_goal_orders(inst, allocations)
+    relax = relaxation_bound(inst, _everyone(inst))
+    assert relax.per_auv == {}  # nobody is forced to do a group
+    assert 0 < relax.fleet == relax.makespan <= best
+    # with a fixed allocation the per-AUV bounds apply
+    ga = {"rexrov1": [0], "rexrov2": [1, 2]}
+    best_ga = brute_force_goal_orders(inst, [ga])
+    relax_ga = relaxation_bound(inst, ga)
+    assert relax_ga.makespan == max(relax_ga.per_auv.values()) <= best_ga
+
+
+def test_solve_cp_reports_at_least_the_relaxation_bound() -> None:
+    inst = compile_instance(tiny_mission(**CASES["transmissions"]))  # type: ignore[arg-type]
+    allowed = _everyone(inst)
+    relax = relaxation_bound(inst, allowed)
+    out = solve_cp(
+        inst, allowed=allowed, hint=None, time_limit=3.0, seed=0, workers=1, deterministic=True
+    )
+    assert out.status == "optimal" and out.objective_makespan is not None
+    assert relax.makespan <= out.lower_bound <= out.objective_makespan
+
+
+def test_relaxed_orders_follow_the_stores() -> None:
+    inst = compile_instance(tiny_mission(**CASES["transmissions"]))  # type: ignore[arg-type]
+    groups = [g.index for g in inst.groups]
+    hint = construct_schedule(inst, {"rexrov1": groups}).schedule
+    (result,) = relaxed_orders(
+        inst,
+        {"rexrov1": groups},
+        hint.routes,
+        time_limit=2.0,
+        seed=0,
+        workers=1,
+        deterministic=True,
+    )
+    assert sorted(result.order) == groups
+    assert result.optimal and result.objective is not None
+    # each send happens with its store exactly full, and the stores never overflow
+    vehicle = inst.mission.auv("rexrov1")
+    image = sample = 0
+    sends = {position: (i, s) for position, i, s in result.sends}
+    for position, g in enumerate(result.order, start=1):
+        option = inst.option("rexrov1", g)
+        assert option is not None
+        image += option.image_units
+        sample += option.sample_units
+        assert image <= vehicle.image_capacity and sample <= vehicle.sample_capacity
+        send_i, send_s = sends.get(position, (False, False))
+        if send_i:
+            assert image == vehicle.image_capacity
+            image = 0
+        if send_s:
+            assert sample == vehicle.sample_capacity
+            sample = 0
+    # the heuristic completes the order into a valid route
+    built = construct_schedule(inst, {"rexrov1": groups}, orders={"rexrov1": result.order})
+    assert evaluate_route(inst, "rexrov1", built.schedule.routes["rexrov1"]).feasible
+
+
+def test_deterministic_runs_with_a_hint_give_the_same_schedule() -> None:
+    # the hint goes through the relaxed orders and the per-AUV subproblems
+    goals = (("image", 1), ("explore", 2), ("image", 3), ("sample", 4), ("data", 0))
+    inst = compile_instance(
+        tiny_mission(goals=goals, auvs=2, initial_energy=30.0, image_capacity=1)
+    )
+    hint = construct_schedule(inst, {"rexrov1": [0, 1], "rexrov2": [2, 3]}).schedule
+    runs = [
+        solve_cp(
+            inst,
+            allowed=allowed,
+            hint=hint,
+            time_limit=1.0,
+            seed=3,
+            workers=2,
+            deterministic=True,
+        )
+        for allowed in (_everyone(inst), _everyone(inst), hint.allocation(), hint.allocation())
+    ]
+    for first, second in (runs[:2], runs[2:]):
+        assert first.schedule is not None and second.schedule is not None
+        assert first.objective_makespan == second.objective_makespan
+        assert first.lower_bound == second.lower_bound
+        for a in first.schedule.routes:
+            r1, r2 = first.schedule.routes[a], second.schedule.routes[a]
+            assert r1 == r2
+            assert [s.start for s in r1] == [s.start for s in r2]
