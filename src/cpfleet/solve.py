@@ -9,8 +9,9 @@ Pipeline
 4. :func:`~cpfleet.planning.heuristic.construct_schedule`: a first valid plan,
    and the complete hint for CP-SAT;
 5. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
-   mode) or over every AUV able to perform each group (``joint`` mode), when
-   that module is available; otherwise the heuristic's plan is the answer;
+   mode) or over every AUV able to perform each group (``joint`` mode), with
+   the best heuristic schedule as its complete hint; the better of the two
+   exported plans is the answer;
 6. export of the best schedule (:mod:`cpfleet.planning.export`) and check of
    the plan with cpfleet's checker against the chosen domain.
 
@@ -22,7 +23,6 @@ CP-SAT's bound and the bound of :func:`simple_lower_bound`.
 
 from __future__ import annotations
 
-import importlib
 import math
 import os
 import time
@@ -34,6 +34,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from cpfleet.checker import check_plan
 from cpfleet.exceptions import CpfleetInputError
 from cpfleet.mission import Mission
 from cpfleet.plan.timed_plan import TimedPlan
@@ -45,6 +46,7 @@ from cpfleet.planning.instance import PlanningInstance, compile_instance
 from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
 from cpfleet.result import ProgressEvent, Result, Status, TracePoint
+from cpfleet.solvers.ortools import solve_cp
 
 __all__ = ["MODES", "domain_flavour", "simple_lower_bound", "solve"]
 
@@ -211,25 +213,11 @@ def simple_lower_bound(
 
 
 # ---------------------------------------------------------------------------
-# optional parts: the CP-SAT model and the checker
+# helpers
 # ---------------------------------------------------------------------------
 
 
-def _cp_solver() -> Callable[..., Any] | None:
-    """``cpfleet.solvers.ortools.solve_cp`` when that module is installed, else ``None``."""
-    try:
-        module = importlib.import_module("cpfleet.solvers.ortools")
-    except ImportError:
-        return None
-    fn = getattr(module, "solve_cp", None)
-    return fn if callable(fn) else None
-
-
 def _check(domain: Path, problem_text: str, plan: TimedPlan) -> tuple[bool | None, str | None]:
-    try:
-        from cpfleet.checker import check_plan
-    except ImportError:
-        return None, None
     result = check_plan(domain, problem_text, plan)
     return bool(result.valid), None if result.valid else result.report(10)
 
@@ -396,7 +384,11 @@ def solve(
     workers
         CP-SAT workers (default: the machine's cores, at most 2).
     deterministic
-        Ask CP-SAT for a deterministic search.
+        Reproducible search: CP-SAT runs one worker and ``time_limit`` is
+        counted in CP-SAT's deterministic time (its work units), so two runs
+        with the same seed give the same plan; on a slow machine this takes
+        longer than ``time_limit`` seconds of wall time (about 3x on 2 cores
+        here).
     progress
         Called with a :class:`~cpfleet.result.ProgressEvent` whenever the best
         plan or bound improves.
@@ -519,12 +511,11 @@ def solve(
 
     cp_status: str | None = None
     cp_bound = Fraction(0)
-    solve_cp = _cp_solver()
     remaining = time_limit - elapsed()
     live = [0]
     cp_start = elapsed()
     outcome: Any = None
-    if solve_cp is not None and remaining > 0.05:
+    if remaining > 0.05:
 
         def on_progress(event: Any) -> None:
             live[0] += 1
@@ -579,8 +570,6 @@ def solve(
                 reasons.insert(0, "no plan exists within the goal allocation (try mode='joint')")
         else:
             status = Status.UNKNOWN
-            if solve_cp is None:
-                reasons.append("the CP-SAT model is not available")
         return Result(
             status=status,
             allocation=allocation,

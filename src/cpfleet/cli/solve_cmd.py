@@ -65,7 +65,11 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--workers", type=int, default=None, help="CP-SAT workers (default: 2)")
-    p.add_argument("--deterministic", action="store_true", help="deterministic CP-SAT search")
+    p.add_argument(
+        "--deterministic",
+        action="store_true",
+        help="reproducible CP-SAT search (one worker; the limit counts deterministic time)",
+    )
     p.add_argument(
         "--plan-out",
         default=DEFAULT_PLAN_FILE,
