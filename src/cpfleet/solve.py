@@ -250,6 +250,9 @@ def _event_value(event: Any, *names: str) -> float | None:
 #: Share of ``time_limit`` the constructive heuristic may use (the rest is CP-SAT's).
 _HEURISTIC_SHARE = 0.5
 
+#: Seconds kept at the end of ``time_limit`` for exporting and checking the plan.
+_FINISH_RESERVE = 2.0
+
 
 @dataclass(frozen=True)
 class _Candidate:
@@ -511,7 +514,9 @@ def solve(
 
     cp_status: str | None = None
     cp_bound = Fraction(0)
-    remaining = time_limit - elapsed()
+    # Export and check of the final plan follow CP-SAT; keep time for them so
+    # the whole solve stays within ``time_limit``.
+    remaining = time_limit - elapsed() - min(_FINISH_RESERVE, 0.1 * time_limit)
     live = [0]
     cp_start = elapsed()
     outcome: Any = None
