@@ -572,7 +572,10 @@ def solve(
         if cp_status == "infeasible":
             status = Status.INFEASIBLE if mode == "joint" else Status.UNKNOWN
             if mode == "ga":
-                reasons.insert(0, "no plan exists within the goal allocation (try mode='joint')")
+                advice = " (try mode='joint')" if len(mission.auvs) > 1 else ""
+                reasons.insert(
+                    0, f"cpfleet's route model has no plan within the goal allocation{advice}"
+                )
         else:
             status = Status.UNKNOWN
         return Result(

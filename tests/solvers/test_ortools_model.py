@@ -256,3 +256,49 @@ def test_misuse_raises() -> None:
         _solve(inst, workers=0)
     with pytest.raises(ValueError, match="unknown AUV"):
         _solve(inst, allowed={"nobody": [0]})
+
+
+def test_copy_caps_never_fall_below_what_the_stores_and_one_dock_force() -> None:
+    from cpfleet.solvers.ortools.bounds import copy_counts
+
+    # 4 image goals with 1-unit stores force 3 sends before the data goal's
+    goals = (("image", 1), ("image", 2), ("image", 3), ("image", 4), ("data", 0))
+    inst = compile_instance(tiny_mission(goals=goals, image_capacity=1, initial_energy=25.0))
+    allowed = _everyone(inst)
+    counts = copy_counts(inst, allowed, max_tc_copies=1, max_dock_copies=1)
+    assert counts.tcs["rexrov1"] >= 3
+    assert any("TC copies capped at 3" in n for n in counts.notes)
+    roomy = copy_counts(inst, allowed)
+    # a single dock takes every estimated refuel even under a cap of 1 per dock
+    assert sum(counts.docks["rexrov1"].values()) == sum(roomy.docks["rexrov1"].values())
+
+
+def test_infeasible_model_with_capped_copies_is_unknown_not_infeasible(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import cpfleet.solvers.ortools.solve as cp_solve
+    from cpfleet.solvers.ortools.bounds import CopyCounts, copy_counts
+
+    inst = compile_instance(tiny_mission(initial_energy=25.0))  # needs a refuel
+
+    def without_docks(note: str) -> object:
+        """``copy_counts`` with no dock copies, reporting ``note`` as a cap."""
+
+        def counts(instance: PlanningInstance, allowed: object, hint: object) -> CopyCounts:
+            real = copy_counts(instance, allowed, hint)  # type: ignore[arg-type]
+            docks = {a: dict.fromkeys(ds, 0) for a, ds in real.docks.items()}
+            return CopyCounts(docks=docks, tcs=real.tcs, notes=(note,) if note else ())
+
+        return counts
+
+    # no cap reported: an infeasible model is a proof for the route model
+    monkeypatch.setattr(cp_solve, "copy_counts", without_docks(""))
+    assert _solve(inst).status == "infeasible"
+    # a cap that bites: no proof, the outcome is unknown and says why
+    monkeypatch.setattr(cp_solve, "copy_counts", without_docks("dock copies capped at 0"))
+    out = _solve(inst)
+    assert out.status == "unknown"
+    assert out.schedule is None
+    assert out.infeasibility_reason is not None
+    assert "capped" in out.infeasibility_reason
+    assert "none is ruled out" in out.infeasibility_reason

@@ -781,13 +781,24 @@ def _paper_markdown(
     skipped: dict[str, str],
     seconds: float,
 ) -> str:
+    ran = {res.name for res in results}
+    scope: list[str] = []
+    if ran - {"fig4"}:
+        scope.append(
+            f"Problems {', '.join(config.problems)}; fleets {_axis(config.robots)} AUVs; "
+            f"budget {config.time_limit:g} s per run"
+        )
+    if "fig4" in ran:
+        scope.append(
+            f"Fig. 4 grid regions {_axis(config.sweep_regions)} x robots "
+            f"{_axis(config.sweep_robots)}, {config.sweep_budget:g} s per point"
+        )
     lines = [
         "# cpfleet on the evaluation of Carreno et al. (ICAPS 2019)",
         "",
-        f"Problems {', '.join(config.problems)}; fleets {_axis(config.robots)} AUVs; "
-        f"budget {config.time_limit:g} s per run ({config.sweep_budget:g} s per Fig. 4 point); "
-        f"{config.workers} worker(s); seed {config.seed}; VAL {'on' if config.use_val else 'off'}. "
-        f"Total {seconds:.1f} s.",
+        "; ".join(scope or ["No experiment ran"])
+        + f"; {config.workers} worker(s); seed {config.seed}; "
+        f"VAL {'on' if config.use_val else 'off'}. Total {seconds:.1f} s.",
         "",
     ]
     for res in results:

@@ -29,8 +29,13 @@ threshold), so a route draining ``D`` needs at most
 refuels.  ``D`` is estimated from a nearest-neighbour tour of the groups the
 AUV may perform (in joint mode their share ``1 / |fleet|``), the count raised
 to the hint's refuels plus one, and every dock the AUV can reach gets
-``min(R + 1, max_dock_copies)`` copies.  The hint always fits, so a mission
-with a feasible hint is never cut off.
+``min(R + 1, cap)`` copies, ``cap = max(max_dock_copies, ceil((R + 1) / n_docks))``
+so that the copies of all docks together never fall below ``R + 1``.  The hint
+always fits, so a mission with a feasible hint is never cut off.
+
+The TC cap is likewise never below ``r_image + r_sample``, the sends the
+stores force.  When a cap does bite, an infeasible model proves nothing about
+the mission, and the solver reports it as unknown, not infeasible.
 
 Lower bounds
 ------------
@@ -153,13 +158,14 @@ def copy_counts(
             ci, cs = vehicle.image_capacity, vehicle.sample_capacity
             li, ls = vehicle.initial_image_data, vehicle.initial_sample_data
             most = (li + u_img) // ci + (ls + u_smp) // cs
-            need = max(0, -(-(li + u_img - ci) // ci)) + max(0, -(-(ls + u_smp - cs) // cs))
-            if instance.needs_transmission:
-                need += 1
+            least = max(0, -(-(li + u_img - ci) // ci)) + max(0, -(-(ls + u_smp - cs) // cs))
+            need = least + 1 if instance.needs_transmission else least
             count = min(need, most)
-            if count > max_tc_copies:
-                notes.append(f"{a}: TC copies capped at {max_tc_copies} (derived {count})")
-                count = max_tc_copies
+            # a cap below the sends the stores force would cut every solution off
+            cap = max(max_tc_copies, min(least, most))
+            if count > cap:
+                notes.append(f"{a}: TC copies capped at {cap} (derived {count})")
+                count = cap
             count = max(count, hint_sends)
         tcs[a] = count
         # refuels
@@ -179,11 +185,13 @@ def copy_counts(
             if drain > first and per_cycle > 0:
                 refuels = math.ceil((drain - Fraction(first)) / per_cycle)
             refuels = max(refuels, sum(hint_refuels.values()))
-            k = min(refuels + 1, max_dock_copies)
-            if refuels + 1 > max_dock_copies:
+            # the cap applies per dock, but never leaves fewer copies in all
+            # than the estimated refuels need (one dock: the static case)
+            cap = max(max_dock_copies, -(-(refuels + 1) // len(reach)))
+            k = min(refuels + 1, cap)
+            if refuels + 1 > cap:
                 notes.append(
-                    f"{a}: dock copies capped at {max_dock_copies} per dock "
-                    f"(estimated {refuels} refuels)"
+                    f"{a}: dock copies capped at {cap} per dock (estimated {refuels} refuels)"
                 )
             for d in reach:
                 dock_counts[d] = max(k, hint_refuels.get(d, 0))

@@ -706,6 +706,23 @@ def solve_cp(
         "notes": tuple(notes),
     }
 
+    if status == cp_model.INFEASIBLE and counts.notes:
+        # capped copies may be what cuts every solution off: not a proof
+        return CpOutcome(
+            "unknown",
+            None,
+            None,
+            None,
+            Fraction(0),
+            first_solution_seconds=None,
+            solve_seconds=elapsed(),
+            infeasibility_reason=(
+                "CP-SAT found its model infeasible, but the model's copy counts were "
+                "capped (" + "; ".join(counts.notes) + "), so no plan was found and none "
+                "is ruled out"
+            ),
+            **common,  # type: ignore[arg-type]
+        )
     if status == cp_model.INFEASIBLE:
         why = _diagnose(network, min(5.0, max(time_limit - spent, 0.5)), seed)
         return infeasible(why, **common)
