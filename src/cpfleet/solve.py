@@ -253,6 +253,18 @@ _HEURISTIC_SHARE = 0.5
 #: Seconds kept at the end of ``time_limit`` for exporting and checking the plan.
 _FINISH_RESERVE = 2.0
 
+#: Seconds the checker needs per fact of the problem file it parses (measured
+#: on a 2-core machine: 2 s for the ~90 000 distance facts of 300 waypoints).
+_CHECK_SECONDS_PER_FACT = 2.5e-5
+
+
+def _finish_reserve(mission: Mission, time_limit: float, check: bool) -> float:
+    """Seconds to keep for export and check: ``min(2, 0.1 T) + c * |W|^2`` when checking."""
+    base = min(_FINISH_RESERVE, 0.1 * time_limit)
+    if not check:
+        return base
+    return base + _CHECK_SECONDS_PER_FACT * len(mission.waypoints) ** 2
+
 
 @dataclass(frozen=True)
 class _Candidate:
@@ -516,7 +528,7 @@ def solve(
     cp_bound = Fraction(0)
     # Export and check of the final plan follow CP-SAT; keep time for them so
     # the whole solve stays within ``time_limit``.
-    remaining = time_limit - elapsed() - min(_FINISH_RESERVE, 0.1 * time_limit)
+    remaining = time_limit - elapsed() - _finish_reserve(mission, time_limit, check)
     live = [0]
     cp_start = elapsed()
     outcome: Any = None

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from tiny import assert_plan_valid
 
 from cpfleet.planning.allocation import allocate
@@ -73,7 +74,13 @@ def test_problem_1_allocation_is_proven_optimal_by_decomposition(validate_binary
     assert_plan_valid(mission, ex.plan)
 
 
-def test_hint_is_returned_when_cp_sat_finds_nothing_in_time(validate_binary: Path) -> None:
+def test_hint_is_returned_when_cp_sat_finds_nothing_in_time(
+    validate_binary: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import cpfleet.solvers.ortools.solve as cp_solve
+
+    # build the model however little time is left (the skip is tested below)
+    monkeypatch.setattr(cp_solve, "BUILD_SECONDS_PER_ARC", 0.0)
     mission = load_preset("problem_1", 3)
     inst = compile_instance(mission)
     hint = construct_schedule(inst, allocate(inst, seed=0).groups)
@@ -97,3 +104,35 @@ def test_hint_is_returned_when_cp_sat_finds_nothing_in_time(validate_binary: Pat
     assert ex.makespan == hint.makespan
     assert out.lower_bound <= ex.makespan
     assert_plan_valid(mission, ex.plan)
+
+
+def test_cp_sat_is_skipped_when_its_model_cannot_be_built_in_time() -> None:
+    mission = load_preset("problem_1", 1)
+    inst = compile_instance(mission)
+    hint = construct_schedule(inst, allocate(inst, seed=0).groups)
+    allowed = {a: sorted(gs) for a, gs in allocate(inst, seed=0).groups.items()}
+    out = solve_cp(
+        inst,
+        allowed=allowed,
+        hint=hint.schedule,
+        time_limit=0.05,
+        seed=0,
+        workers=1,
+        deterministic=True,
+    )
+    assert out.status == "unknown" and out.schedule is None
+    assert out.infeasibility_reason is not None
+    assert "CP-SAT skipped" in out.infeasibility_reason
+    # the routing relaxation's bound is still reported
+    assert 0 < out.lower_bound <= hint.makespan
+
+
+def test_solve_stays_near_its_limit_on_a_mission_too_big_for_cp_sat() -> None:
+    from cpfleet import solve
+    from cpfleet.scenarios import sweep_mission
+
+    mission = sweep_mission(30, 1)
+    result = solve(mission, time_limit=4, seed=0, workers=1)
+    assert result.plan_valid is True
+    assert result.reason is not None and "CP-SAT skipped" in result.reason
+    assert result.solve_seconds < 4 * 1.5

@@ -115,6 +115,31 @@ MAKESPAN_SHARE = 0.85
 RELAXATION_SHARE = 0.05
 RELAXATION_MAX = 2.0
 
+#: Seconds building the network and the CP-SAT model takes per estimated arc
+#: (measured on a 2-core machine: 8.5 s for about 111 000 estimated arcs).
+BUILD_SECONDS_PER_ARC = 7.5e-5
+
+#: CP-SAT is skipped when building its model would take more than this share
+#: of the time left (the hint is then the answer).
+BUILD_MAX_SHARE = 0.5
+
+
+def estimated_arcs(allowed: Mapping[str, Collection[int]], counts: CopyCounts) -> int:
+    """Arcs of the model before pruning: ``sum_a (1 + |G_a| + K_a + T_a)^2 + (1 + K)^2``.
+
+    ``G_a`` the groups AUV ``a`` may perform, ``K_a`` its dock copies, ``T_a`` its
+    TC copies and ``K`` all dock copies (the ASV's graph).
+    """
+    total = 0
+    asv = 0
+    for a, groups in allowed.items():
+        k = sum(counts.docks.get(a, {}).values())
+        n = 1 + len(groups) + k + counts.tcs.get(a, 0)
+        total += n * n
+        asv += k
+    return total + (1 + asv) ** 2
+
+
 #: Share of the time limit for the storage-aware relaxed orders (hint improvement).
 ORDERING_SHARE = 0.15
 
@@ -591,6 +616,11 @@ def solve_cp(
     if reason is not None:
         return infeasible(reason)
     spent = 0.0  # budget used so far (deterministic seconds when deterministic)
+
+    def wall(spent: float) -> float:
+        """Budget used so far: wall-clock seconds (model building included) unless
+        deterministic, where only deterministic seconds count."""
+        return spent if deterministic else max(spent, time.perf_counter() - t0)
     notes: list[str] = []
 
     # the routing relaxation's bound (valid for every schedule of the allowed groups)
@@ -626,6 +656,25 @@ def solve_cp(
 
     counts = copy_counts(instance, clean, hint)
     notes += list(counts.notes)
+    arcs = estimated_arcs(clean, counts)
+    build_cost = arcs * BUILD_SECONDS_PER_ARC
+    left = time_limit - wall(spent)
+    if build_cost > BUILD_MAX_SHARE * max(left, 0.0):
+        # the model alone would eat the budget: leave the hint as the answer
+        return CpOutcome(
+            "unknown",
+            None,
+            None,
+            None,
+            relax.makespan,
+            first_solution_seconds=None,
+            solve_seconds=elapsed(),
+            infeasibility_reason=(
+                f"CP-SAT skipped: its model (about {arcs} arcs, {build_cost:.1f} s to build) "
+                f"does not fit in the {max(left, 0.0):.1f} s left; raise the time limit"
+            ),
+            notes=tuple(notes),
+        )
     network = build_network(instance, clean, counts.docks, counts.tcs, horizon=0)
     network = replace(network, horizon=serial_horizon(network))
     reason = _structural_reason(network)
@@ -649,7 +698,7 @@ def solve_cp(
             {a: list(gs) for a, gs in sub_allowed.items()},
             counts,
             hint,
-            max(time_limit - spent, 0.01) * share,
+            max(time_limit - wall(spent), 0.01) * share,
             seed,
             workers,
             deterministic,
@@ -694,6 +743,7 @@ def solve_cp(
     hint_used = bool(pairs)
     trace: list[TracePoint] = []
     observer = _Observer(t0, bound_of, progress, 1, trace)
+    spent = wall(spent)
     budget1 = max(time_limit - spent, 0.01) * MAKESPAN_SHARE
     solver, status = run(
         built, pairs, budget1, seed, workers, deterministic, observer, observer.on_bound
@@ -785,6 +835,7 @@ def solve_cp(
     first = observer.first
 
     # phase 2: total distance at this makespan
+    spent = wall(spent)
     remaining = time_limit - spent
     if remaining > 0.05:
         model = built.model
