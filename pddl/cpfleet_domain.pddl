@@ -2,8 +2,9 @@
 ;
 ; Compatible with the published ICAPS 2019 domain `domain_surface_auvs`: the same
 ; types, action names, parameter lists (order and types), predicates and
-; functions, and the same conditions and effects, so that a timed plan valid
-; under one domain is valid under the other for problems with the same facts.
+; functions, and the same conditions and effects (but for deviation 6, which only
+; rules out actions no valid plan can hold), so that a timed plan valid under one
+; domain is valid under the other for problems with the same facts.
 ;
 ; Deliberate deviations from the published domain:
 ;  1. `close_to` is declared as (close_to ?wp ?dock - waypoint): the published
@@ -32,8 +33,14 @@
 ;     more than the three docks of dock_pos1..3.  No action reads it (no action
 ;     reads dock_pos1..3 either); dock_pos1..3 stay declared for compatibility.
 ;  5. The requirements list only what the domain uses (:strips :typing :fluents
-;     :durative-actions); the published list also names
+;     :durative-actions :equality); the published list also names
 ;     :disjunctive-preconditions and :universal-preconditions, which no action uses.
+;  6. asv_wamv_navigate and rexrov_navigate require (not (= ?from ?to)).  A
+;     navigation from a waypoint to itself lasts 0 (the problem's distance is 0),
+;     so its own start and end interfere at one instant and no valid plan can
+;     hold one (VAL rejects them too); the published domain leaves them to the
+;     validator, and temporal planners then emit them (e.g. to re-deploy the
+;     ASV at the dock it already is at), producing invalid plans.
 ;
 ; Kept on purpose: the published refuel semantics.  Each rexrov_refuelling
 ; consumes (robot_surface_deployed ?asv_wamv ?to) at its end, so a second refuel
@@ -43,7 +50,7 @@
 
 (define (domain cpfleet_surface_auvs)
 
-(:requirements :strips :typing :fluents :durative-actions)
+(:requirements :strips :typing :fluents :durative-actions :equality)
 
 (:types
   waypoint           ; places of the arena
@@ -144,6 +151,7 @@
                (* (/ (distance ?from ?to) (robot_surface_avg_forward_speed ?asv_wamv))
                   (time-addition-factor)))
   :condition (and
+    (at start (not (= ?from ?to)))
     (at start (robot_surface_at ?asv_wamv ?from))
     (at start (robot_surface_available ?asv_wamv)))
   :effect (and
@@ -163,6 +171,7 @@
                (* (/ (distance ?from ?to) (rexrov_avg_forward_speed ?rov))
                   (time-addition-factor)))
   :condition (and
+    (at start (not (= ?from ?to)))
     (over all (rexrov_can_act ?rov ?to))
     (at start (rexrov_at ?rov ?from))
     (at start (rexrov_undocked ?rov))

@@ -27,7 +27,7 @@ from cpfleet.pddl.problem_writer import (
     domain_file,
     problem_to_pddl,
 )
-from cpfleet.pddl.sexpr import SExpr, SList, Symbol, read_sexprs
+from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs, read_sexprs
 from cpfleet.resources import domain_path
 from cpfleet.val import run_val
 
@@ -210,6 +210,10 @@ def test_same_signatures_as_published_domain(reference_dir: Path) -> None:
         assert our_functions[name] == types, name
 
 
+#: Actions that rule out ``?from = ?to`` (deviation 6 of cpfleet's domain).
+NO_SELF_NAVIGATION = {"asv_wamv_navigate", "rexrov_navigate"}
+
+
 @pytest.mark.parametrize("action", sorted(ACTIONS))
 def test_same_durations_conditions_effects_with_default_constants(
     reference_dir: Path, action: str
@@ -217,7 +221,12 @@ def test_same_durations_conditions_effects_with_default_constants(
     ours = _actions(_define(domain_path()))[action]
     published = _actions(_define(reference_dir / "icaps2019_domain.pddl"))[action]
     assert _canonical(ours[":duration"]) == _canonical(published[":duration"])
-    assert _conjuncts(ours[":condition"]) == _conjuncts(published[":condition"])
+    expected = _conjuncts(published[":condition"])
+    if action in NO_SELF_NAVIGATION:
+        # deviation 6: a zero-length navigation from a waypoint to itself is ruled out
+        (extra,) = parse_sexprs("(at start (not (= ?from ?to)))")
+        expected = sorted([*expected, _canonical(extra)])
+    assert _conjuncts(ours[":condition"]) == expected
     assert _conjuncts(ours[":effect"]) == _conjuncts(published[":effect"])
 
 
