@@ -124,6 +124,10 @@ BUILD_SECONDS_PER_ARC = 7.5e-5
 BUILD_MAX_SHARE = 0.5
 
 
+#: Share of the time limit for the storage-aware relaxed orders (hint improvement).
+ORDERING_SHARE = 0.15
+
+
 def estimated_arcs(allowed: Mapping[str, Collection[int]], counts: CopyCounts) -> int:
     """Arcs of the model before pruning: ``sum_a (1 + |G_a| + K_a + T_a)^2 + (1 + K)^2``.
 
@@ -138,10 +142,6 @@ def estimated_arcs(allowed: Mapping[str, Collection[int]], counts: CopyCounts) -
         total += n * n
         asv += k
     return total + (1 + asv) ** 2
-
-
-#: Share of the time limit for the storage-aware relaxed orders (hint improvement).
-ORDERING_SHARE = 0.15
 
 
 @dataclass(frozen=True, slots=True)
@@ -600,17 +600,26 @@ def solve_cp(
     def elapsed() -> float:
         return time.perf_counter() - t0
 
-    def infeasible(reason: str, **extra: object) -> CpOutcome:
+    def no_plan(
+        status: Literal["infeasible", "unknown"],
+        reason: str,
+        bound: Fraction = Fraction(0),
+        extra: Mapping[str, object] | None = None,
+    ) -> CpOutcome:
         return CpOutcome(
-            "infeasible",
+            status,
             None,
             None,
             None,
-            Fraction(0),
+            bound,
+            first_solution_seconds=None,
             solve_seconds=elapsed(),
             infeasibility_reason=reason,
-            **extra,  # type: ignore[arg-type]
+            **(extra or {}),  # type: ignore[arg-type]
         )
+
+    def infeasible(reason: str, **extra: object) -> CpOutcome:
+        return no_plan("infeasible", reason, extra=extra)
 
     clean, reason = _clean_allowed(instance, allowed)
     if reason is not None:
@@ -621,6 +630,7 @@ def solve_cp(
         """Budget used so far: wall-clock seconds (model building included) unless
         deterministic, where only deterministic seconds count."""
         return spent if deterministic else max(spent, time.perf_counter() - t0)
+
     notes: list[str] = []
 
     # the routing relaxation's bound (valid for every schedule of the allowed groups)
@@ -661,19 +671,12 @@ def solve_cp(
     left = time_limit - wall(spent)
     if build_cost > BUILD_MAX_SHARE * max(left, 0.0):
         # the model alone would eat the budget: leave the hint as the answer
-        return CpOutcome(
+        return no_plan(
             "unknown",
-            None,
-            None,
-            None,
+            f"CP-SAT skipped: its model (about {arcs} arcs, {build_cost:.1f} s to build) "
+            f"does not fit in the {max(left, 0.0):.1f} s left; raise the time limit",
             relax.makespan,
-            first_solution_seconds=None,
-            solve_seconds=elapsed(),
-            infeasibility_reason=(
-                f"CP-SAT skipped: its model (about {arcs} arcs, {build_cost:.1f} s to build) "
-                f"does not fit in the {max(left, 0.0):.1f} s left; raise the time limit"
-            ),
-            notes=tuple(notes),
+            {"notes": tuple(notes)},
         )
     network = build_network(instance, clean, counts.docks, counts.tcs, horizon=0)
     network = replace(network, horizon=serial_horizon(network))
@@ -758,20 +761,12 @@ def solve_cp(
 
     if status == cp_model.INFEASIBLE and counts.notes:
         # capped copies may be what cuts every solution off: not a proof
-        return CpOutcome(
+        return no_plan(
             "unknown",
-            None,
-            None,
-            None,
-            Fraction(0),
-            first_solution_seconds=None,
-            solve_seconds=elapsed(),
-            infeasibility_reason=(
-                "CP-SAT found its model infeasible, but the model's copy counts were "
-                "capped (" + "; ".join(counts.notes) + "), so no plan was found and none "
-                "is ruled out"
-            ),
-            **common,  # type: ignore[arg-type]
+            "CP-SAT found its model infeasible, but the model's copy counts were capped ("
+            + "; ".join(counts.notes)
+            + "), so no plan was found and none is ruled out",
+            extra=common,
         )
     if status == cp_model.INFEASIBLE:
         why = _diagnose(network, min(5.0, max(time_limit - spent, 0.5)), seed)
@@ -812,17 +807,7 @@ def solve_cp(
                 hint_feasible=hint_feasible,
                 notes=tuple(notes),
             )
-        return CpOutcome(
-            "unknown",
-            None,
-            None,
-            None,
-            lb,
-            first_solution_seconds=None,
-            solve_seconds=elapsed(),
-            infeasibility_reason=why,
-            **common,  # type: ignore[arg-type]
-        )
+        return no_plan("unknown", why, lb, common)
 
     optimal = status == cp_model.OPTIMAL
     makespan = int(solver.value(built.variables.makespan))
