@@ -177,6 +177,36 @@ def test_relaxed_orders_follow_the_stores() -> None:
     assert evaluate_route(inst, "rexrov1", built.schedule.routes["rexrov1"]).feasible
 
 
+def test_relaxed_orders_skip_a_model_too_big_to_build_in_its_share() -> None:
+    import time
+
+    from cpfleet.planning.allocation import allocate
+    from cpfleet.scenarios import sweep_mission
+    from cpfleet.solvers.ortools.ordering import (
+        ORDER_MAX_BUILD_SHARE,
+        ORDER_SECONDS_PER_ARC,
+        order_arcs,
+    )
+
+    inst = compile_instance(sweep_mission(30, 1))
+    groups = sorted(allocate(inst, seed=0).groups["rexrov1"])
+    arcs = order_arcs(inst, "rexrov1", groups)
+    assert arcs > 30_000  # 150 groups and the TC copies its stores force
+    share = 0.9 * arcs * ORDER_SECONDS_PER_ARC / ORDER_MAX_BUILD_SHARE
+    t0 = time.perf_counter()
+    (result,) = relaxed_orders(
+        inst,
+        {"rexrov1": groups},
+        {},
+        time_limit=share,
+        seed=0,
+        workers=1,
+        deterministic=False,
+    )
+    assert time.perf_counter() - t0 < share / 2
+    assert result.order == () and result.objective is None and result.deterministic_time == 0
+
+
 def test_deterministic_runs_with_a_hint_give_the_same_schedule() -> None:
     # the hint goes through the relaxed orders and the per-AUV subproblems
     goals = (("image", 1), ("explore", 2), ("image", 3), ("sample", 4), ("data", 0))

@@ -36,14 +36,28 @@ import numpy as np
 from ortools.sat.python import cp_model
 
 from cpfleet.plan.timed_plan import to_fraction
-from cpfleet.planning.instance import PlanningInstance, StepKind
+from cpfleet.planning.instance import PlanningInstance, StepKind, VisitOption
 from cpfleet.planning.schedule import Step
 from cpfleet.solvers.ortools.relaxation import metric_closure
 
-__all__ = ["OrderResult", "relaxed_orders"]
+__all__ = [
+    "ORDER_MAX_BUILD_SHARE",
+    "ORDER_SECONDS_PER_ARC",
+    "OrderResult",
+    "order_arcs",
+    "relaxed_orders",
+]
 
 #: Energies of the relaxation in thousandths (rounded in the relaxation's favour).
 _MILLI = 1000
+
+#: Seconds building one AUV's relaxed-route model takes per arc (measured on a
+#: 2-core machine: 1.6 s for the ~37 000 arcs of 150 groups and 42 TC copies).
+ORDER_SECONDS_PER_ARC = 4.5e-5
+
+#: An AUV's relaxed route is skipped when building its model would take more
+#: than this share of its time (too little would be left to solve it).
+ORDER_MAX_BUILD_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -75,6 +89,26 @@ class OrderResult:
     deterministic_time: float
 
 
+def _tc_copies(instance: PlanningInstance, auv: str, opts: Sequence[VisitOption]) -> int:
+    """TC copies of an AUV's relaxed route: the sends its stores can force,
+    ``floor((l_i + u_i) / c_i) + floor((l_s + u_s) / c_s)``."""
+    if instance.transmission_centre is None or not instance.can_transmit(auv):
+        return 0
+    v = instance.mission.auv(auv)
+    ui = sum(o.image_units for o in opts)
+    us = sum(o.sample_units for o in opts)
+    return (v.initial_image_data + ui) // max(v.image_capacity, 1) + (
+        v.initial_sample_data + us
+    ) // max(v.sample_capacity, 1)
+
+
+def order_arcs(instance: PlanningInstance, auv: str, groups: Sequence[int]) -> int:
+    """Arcs of an AUV's relaxed-route model, at most ``(n + 1 + copies)^2``."""
+    opts = [o for g in groups if (o := instance.option(auv, g)) is not None]
+    size = len(groups) + 1 + _tc_copies(instance, auv, opts)
+    return size * (size - 1)
+
+
 def _route_order(
     instance: PlanningInstance,
     auv: str,
@@ -98,11 +132,7 @@ def _route_order(
     opts = [o for o in options if o is not None]
     ci, cs = v.image_capacity, v.sample_capacity
     li, ls = v.initial_image_data, v.initial_sample_data
-    ui = sum(o.image_units for o in opts)
-    us = sum(o.sample_units for o in opts)
-    copies = 0
-    if tc is not None and instance.can_transmit(auv):
-        copies = (li + ui) // max(ci, 1) + (ls + us) // max(cs, 1)
+    copies = _tc_copies(instance, auv, opts)
     n = len(groups)
     tc_nodes = range(n + 1, n + 1 + copies)
     waypoints = [v.start, *(o.waypoint for o in opts), *([tc] * copies if tc else [])]
@@ -266,7 +296,10 @@ def relaxed_orders(
     """Relaxed routes (see the module docstring) of every AUV with work.
 
     The AUVs in ``first`` go first with twice the share of the others;
-    the time left by an AUV solved early goes to the next ones.
+    the time left by an AUV solved early goes to the next ones.  An AUV
+    whose model would take more than ``ORDER_MAX_BUILD_SHARE`` of its share
+    to build (``order_arcs * ORDER_SECONDS_PER_ARC``) is skipped: its result
+    has an empty order and uses no time.
     """
     index, closure = metric_closure(instance)
     working = [a for a, gs in allocation.items() if gs]
@@ -276,11 +309,17 @@ def relaxed_orders(
     out: list[OrderResult] = []
     for k, auv in enumerate(working):
         share = left * weights[k] / sum(weights[k:])
+        groups = list(allocation[auv])
+        if order_arcs(instance, auv, groups) * ORDER_SECONDS_PER_ARC > (
+            ORDER_MAX_BUILD_SHARE * share
+        ):
+            out.append(OrderResult(auv, (), (), None, False, 0.0))
+            continue
         t0 = time.perf_counter()
         result = _route_order(
             instance,
             auv,
-            list(allocation[auv]),
+            groups,
             index,
             closure,
             hint_routes.get(auv, ()),
