@@ -62,15 +62,22 @@ def test_no_valid_route_found_at_high_consumption_rate(
 
 
 @pytest.mark.parametrize(
-    ("waypoint", "energy", "done_points"),
-    [("wp25", 58.0, 20), ("wp1", 52.0, 0), ("wp7", 55.0, 20)],
+    ("waypoint", "energy", "done_points", "refuel"),
+    [
+        ("wp25", 58.0, 20, "refuel bound"),
+        # 286 m from its dock: the refuel sails first, and 52 cannot sail there
+        ("wp1", 52.0, 0, "too little to reach the dock wp7 (55.78)"),
+        ("wp7", 55.0, 20, "refuel bound"),
+    ],
 )
-def test_stranded_state_is_diagnosed(waypoint: str, energy: float, done_points: int) -> None:
-    # above the refuel bound, and every visit (and the TC) is out of reach
+def test_stranded_state_is_diagnosed(
+    waypoint: str, energy: float, done_points: int, refuel: str
+) -> None:
+    # no refuel, and every visit (and the TC) is out of reach
     mission = _state(waypoint, energy, done_points)
     instance = compile_instance(mission)
     why = stranded_reason(instance, "rexrov1")
-    assert why is not None and "refuel bound" in why and waypoint in why
+    assert why is not None and refuel in why and waypoint in why
     diagnosis = diagnose(instance)
     assert diagnosis.infeasible
     assert any(f.kind == "stranded" for f in diagnosis.findings)

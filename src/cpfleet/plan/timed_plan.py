@@ -235,9 +235,7 @@ class TimedPlan:
         """The plan with starts and durations rounded to ``decimals`` decimals."""
         return TimedPlan(
             tuple(
-                TimedAction(
-                    _round(a.start, decimals), a.name, a.args, _round(a.duration, decimals)
-                )
+                TimedAction(_round(a.start, decimals), a.name, a.args, _round(a.duration, decimals))
                 for a in self.actions
             )
         )

@@ -100,8 +100,12 @@ def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
     e0 = to_fraction(v.initial_energy)
     m = ENERGY_MARGIN
     start = v.start
-    top = instance.refuel_max_energy(auv)
     dock = instance.refuel_dock(auv, start)
+    top = (
+        instance.refuel_start_max_energy(auv, start, dock)
+        if dock is not None
+        else instance.refuel_max_energy(auv)
+    )
     if dock is not None and instance.refuel_min_energy(auv, start, dock) + m <= e0 <= top - m:
         return None
     best_need: tuple[Fraction, str] | None = None
@@ -141,9 +145,14 @@ def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
     if dock is None:
         refuel = f"cannot refuel from {start}"
     elif e0 > top - m:
+        sail = (
+            f" plus the {float(instance.nav_energy(auv, start, dock)):.4g} sailing to {dock} drains"
+            if instance.refuel_sails_first(auv, start, dock)
+            else ""
+        )
         refuel = (
             f"is above the refuel bound {float(top):.4g} ({mission.constants.refuel_threshold:g} "
-            "of its capacity)"
+            f"of its capacity{sail})"
         )
     else:
         refuel = (

@@ -6,8 +6,10 @@ Each AUV's route becomes the domain's actions: ``rexrov_navigate`` between steps
 at different waypoints (none into a refuel, whose action carries the AUV to the
 dock), the visit's actions (:attr:`VisitOption.actions`), the send actions of a
 transmission, and ``rexrov_refuelling (asv, auv, from, dock)`` followed by
-``rexrov_undock (auv, dock)``.  The ASV serves the refuels one at a time: before
-each one it sails to the dock (``asv_wamv_navigate``), through
+``rexrov_undock (auv, dock)`` (a refuel that sails first navigates to the dock
+and refuels from there: :meth:`~PlanningInstance.refuel_legs`).  The ASV serves
+the refuels one at a time: before each one it sails to the dock
+(``asv_wamv_navigate``), through
 :meth:`~PlanningInstance.redeploy_waypoint` and back when it is already there
 (every refuel consumes ``robot_surface_deployed`` at its end), and it leaves a
 dock only once the refuel there has ended.
@@ -145,16 +147,22 @@ def _expand(instance: PlanningInstance, auv: str, route: tuple[Step, ...]) -> li
         if step.kind is StepKind.REFUEL:
             assert asv is not None
             dock = step.waypoint
-            items.append(
-                _Item(
-                    "rexrov_refuelling",
-                    (asv.name, auv, position, dock),
-                    instance.refuel_duration(auv, position, dock),
-                    index,
-                    resource=_ASV,
-                    dock=dock,
+            for name, frm, to in instance.refuel_legs(auv, position, dock):
+                if name == "rexrov_navigate":  # the refuel sails first
+                    items.append(
+                        _Item(name, (auv, frm, to), instance.nav_duration(auv, frm, to), index)
+                    )
+                    continue
+                items.append(
+                    _Item(
+                        name,
+                        (asv.name, auv, frm, to),
+                        instance.refuel_duration(auv, frm, to),
+                        index,
+                        resource=_ASV,
+                        dock=to,
+                    )
                 )
-            )
             items.append(_Item("rexrov_undock", (auv, dock), instance.undock_duration(), index))
             position = dock
             continue

@@ -152,7 +152,7 @@ class _Vehicle:
         self.tc = instance.transmission_centre if instance.can_transmit(auv) else None
         self._leg: dict[tuple[str, str], tuple[float, float] | None] = {}
         self._time: dict[tuple[str, str], float] = {}
-        self._refuel: dict[str, tuple[str, float, float] | None] = {}
+        self._refuel: dict[str, tuple[str, float, float, float] | None] = {}
         self._visit: dict[int, tuple[float, float, float]] = {}
 
     def leg(self, a: str, b: str) -> tuple[float, float] | None:
@@ -183,19 +183,25 @@ class _Vehicle:
             self._time[key] = t
         return t
 
-    def refuel(self, p: str) -> tuple[str, float, float] | None:
-        """``(dock, least energy at the start, duration incl. undock)`` of a refuel from ``p``."""
+    def refuel(self, p: str) -> tuple[str, float, float, float] | None:
+        """``(dock, least and most energy at the start, duration incl. undock)`` of a
+        refuel from ``p``."""
         try:
             return self._refuel[p]
         except KeyError:
             pass
         inst = self.instance
         dock = inst.refuel_dock(self.name, p)
-        value: tuple[str, float, float] | None = None
+        value: tuple[str, float, float, float] | None = None
         if dock is not None:
-            d = float(inst.distance(p, dock))
-            duration = float(inst.refuel_duration(self.name, p, dock)) + _SEP
-            value = (dock, d * self.rate, duration + self.undock)
+            legs = inst.refuel_leg_durations(self.name, p, dock)
+            duration = float(sum(legs, Fraction(0))) + _SEP * len(legs)
+            value = (
+                dock,
+                float(inst.refuel_min_energy(self.name, p, dock)),
+                float(inst.refuel_start_max_energy(self.name, p, dock)),
+                duration + self.undock,
+            )
         self._refuel[p] = value
         return value
 
@@ -412,23 +418,16 @@ def _candidate_orders(
         candidates.append(_insert_cheapest(vehicle, head, extra))
     first = _improve(vehicle, _nearest_neighbour(vehicle, vehicle.start, options), search)
     candidates.append(first)
+    mission = instance.mission
     by_dock: dict[str | None, list[VisitOption]] = {}
+    by_region: dict[str | None, list[VisitOption]] = {}
     for o in options:
-        by_dock.setdefault(instance.mission.refuel_dock(o.waypoint), []).append(o)
-    if len(by_dock) > 1:
-        here = vehicle.start
-        clustered: list[VisitOption] = []
-        areas = dict(by_dock)
-        tt = vehicle.travel_time
-        while areas:
-            key = min(
-                areas,
-                key=lambda k: (min(tt(here, o.waypoint) for o in areas[k]), str(k)),
-            )
-            part = _nearest_neighbour(vehicle, here, areas.pop(key))
-            clustered.extend(part)
-            here = part[-1].waypoint
-        candidates.append(clustered)
+        by_dock.setdefault(mission.refuel_dock(o.waypoint), []).append(o)
+        region = mission.waypoint(o.waypoint).region
+        by_region.setdefault(None if region is None else str(region), []).append(o)
+    for areas in (by_dock, by_region):
+        if len(areas) > 1:
+            candidates.append(_area_by_area(vehicle, areas))
     if len(first) > 2:
         half = len(first) // 2
         candidates.append(first[:half] + list(reversed(first[half:])))
@@ -444,14 +443,31 @@ def _candidate_orders(
     return unique
 
 
+def _area_by_area(
+    vehicle: _Vehicle, areas: Mapping[str | None, list[VisitOption]]
+) -> list[VisitOption]:
+    """The visits area by area, nearest area first, nearest neighbour inside each."""
+    here = vehicle.start
+    out: list[VisitOption] = []
+    left = dict(areas)
+    tt = vehicle.travel_time
+    while left:
+        key = min(left, key=lambda k: (min(tt(here, o.waypoint) for o in left[k]), str(k)))
+        part = _nearest_neighbour(vehicle, here, left.pop(key))
+        out.extend(part)
+        here = part[-1].waypoint
+    return out
+
+
 def order_visits(
     instance: PlanningInstance, auv: str, groups: Collection[int]
 ) -> list[list[VisitOption]]:
     """Candidate visit orders for ``auv`` over ``groups``, best travel time first.
 
-    The first is nearest neighbour + 2-opt/or-opt; the second visits the groups
-    dock by dock (nearest dock area first); the third is the first with its
-    tail reversed.  Duplicates are removed.
+    The first is nearest neighbour + 2-opt/or-opt; the next visit the groups
+    dock by dock, then region by region (nearest area first; when there are
+    several docks, regions); the last is the first with its tail reversed.
+    Duplicates are removed.
     """
     return _candidate_orders(_Search(instance, None), auv, groups)
 
@@ -630,7 +646,7 @@ def _station_programme(
     full_i, full_s, due_i, due_s = windows
     n = len(order)
     m = _FLOAT_MARGIN
-    top = vehicle.refuel_top - m
+    top = vehicle.refuel_top - m  # the dominance split (refuels that sail first reach above)
     tc = vehicle.tc
     send_time = float(instance.send_duration()) + _SEP
     send_req: dict[tuple[bool, bool], tuple[float, float]] = {}
@@ -643,8 +659,8 @@ def _station_programme(
         info = vehicle.refuel(pos)
         if info is None:
             return None
-        dock, least, duration = info
-        if e < least + m or e > top:
+        dock, least, most, duration = info
+        if e < least + m or e > most - m:
             return None
         return dock, vehicle.after_refuel, duration
 

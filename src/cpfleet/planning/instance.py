@@ -16,10 +16,14 @@ An AUV's route is a sequence of *steps*, each one of
   and/or ``rexrov_send_sample_data``, each allowed only with a full store;
 * a **refuel** at a dock: ``rexrov_refuelling`` from the current waypoint ``p`` to
   the dock ``refuel_dock(p)`` (the travel is part of that action), then
-  ``rexrov_undock``.
+  ``rexrov_undock``.  When ``p`` is so far from its dock that the action's
+  energy window ``d(p, dock) * rate <= e <= threshold * capacity`` is empty
+  (``d * rate > threshold * capacity``), the refuel *sails first*:
+  ``rexrov_navigate p -> dock``, then ``rexrov_refuelling`` from the dock to
+  itself (distance 0), then ``rexrov_undock``.
 
 Between two steps at different waypoints the AUV navigates (``rexrov_navigate``),
-except into a refuel, whose action carries the AUV to the dock itself.
+except into a refuel, whose actions carry the AUV to the dock themselves.
 
 Visit groups
 ------------
@@ -40,7 +44,8 @@ For an action with energy threshold ``m`` (the minimum at its start) and drain
 and leaves ``e_out = e_in - sum_k c_k``.  A navigation over distance ``d`` needs
 ``e >= d * rate + reserve`` and drains ``d * rate``; a refuel from ``p`` needs
 ``d(p, dock) * rate <= e <= threshold * capacity`` and sets ``e = capacity``,
-after which the undock drains ``undock_energy``.
+after which the undock drains ``undock_energy``; a refuel that sails first
+needs ``d * rate + reserve <= e <= threshold * capacity + d * rate``.
 
 All quantities are :class:`fractions.Fraction` built from the decimal text of
 the mission's numbers, so they equal what a validator computes from the PDDL.
@@ -335,20 +340,65 @@ class PlanningInstance:
             or not self.mission.has_distance(waypoint, dock)
         ):
             dock = None
+        if (
+            dock is not None
+            and self.refuel_sails_first(auv, waypoint, dock)
+            and self.mission.refuel_dock(dock) != dock
+        ):
+            dock = None  # the AUV could sail to the dock, but not refuel from there
         memo[key] = dock
         return dock
+
+    def refuel_sails_first(self, auv: str, frm: str, dock: str) -> bool:
+        """Whether a refuel from ``frm`` at ``dock`` sails to the dock first.
+
+        It does when ``rexrov_refuelling`` from ``frm`` can never start:
+        ``d(frm, dock) * rate > threshold * capacity``.  The step is then
+        ``rexrov_navigate frm -> dock`` and ``rexrov_refuelling dock -> dock``.
+        """
+        return frm != dock and self.nav_energy(auv, frm, dock) > self.refuel_max_energy(auv)
+
+    def refuel_legs(self, auv: str, frm: str, dock: str) -> tuple[tuple[str, str, str], ...]:
+        """The refuel step's moves before the undock, as ``(action, from, to)``.
+
+        ``(("rexrov_refuelling", frm, dock),)``, or when it sails first
+        ``(("rexrov_navigate", frm, dock), ("rexrov_refuelling", dock, dock))``.
+        """
+        if self.refuel_sails_first(auv, frm, dock):
+            return (("rexrov_navigate", frm, dock), ("rexrov_refuelling", dock, dock))
+        return (("rexrov_refuelling", frm, dock),)
+
+    def refuel_leg_durations(self, auv: str, frm: str, dock: str) -> tuple[Fraction, ...]:
+        """Durations of :meth:`refuel_legs` (their sum is :meth:`refuel_duration` either way)."""
+        return tuple(
+            self.nav_duration(auv, a, b)
+            if name == "rexrov_navigate"
+            else self.refuel_duration(auv, a, b)
+            for name, a, b in self.refuel_legs(auv, frm, dock)
+        )
 
     def refuel_duration(self, auv: str, frm: str, dock: str) -> Fraction:
         """``rexrov_refuelling`` duration: ``d / speed * taf + recharge_amount / recharge_rate``."""
         return self.nav_duration(auv, frm, dock) + self._vehicle_numbers[auv].recharge_time
 
     def refuel_min_energy(self, auv: str, frm: str, dock: str) -> Fraction:
-        """Least energy at the refuel's start: ``d(frm, dock) * rate``."""
+        """Least energy at the refuel step's start: ``d(frm, dock) * rate``
+        (plus the navigation reserve when it sails first)."""
+        if self.refuel_sails_first(auv, frm, dock):
+            return self.nav_min_energy(auv, frm, dock)
         return self.nav_energy(auv, frm, dock)
 
     def refuel_max_energy(self, auv: str) -> Fraction:
-        """Most energy at the refuel's start: ``refuel_threshold * capacity``."""
+        """Most energy at the start of ``rexrov_refuelling``: ``refuel_threshold * capacity``."""
         return self._vehicle_numbers[auv].refuel_top
+
+    def refuel_start_max_energy(self, auv: str, frm: str, dock: str) -> Fraction:
+        """Most energy at the refuel step's start: ``refuel_threshold * capacity``
+        (plus ``d(frm, dock) * rate`` when it sails first)."""
+        top = self.refuel_max_energy(auv)
+        if self.refuel_sails_first(auv, frm, dock):
+            return top + self.nav_energy(auv, frm, dock)
+        return top
 
     def energy_after_refuel(self, auv: str) -> Fraction:
         """Energy once refuelled and undocked: ``capacity - undock_energy``."""

@@ -18,8 +18,10 @@ inequality:
   exactly full (``level == capacity``) and reset to 0; energy as for a visit with
   the send actions;
 * **refuel** from the current waypoint ``p``: the step's dock must be
-  ``refuel_dock(auv, p)`` and ``d(p, dock) * rate + m <= e <= threshold * capacity - m``;
-  then ``e = capacity - undock_energy`` and the AUV is at the dock.
+  ``refuel_dock(auv, p)`` and ``d(p, dock) * rate + m <= e <= threshold * capacity - m``
+  (when the refuel sails first, ``d * rate + reserve + m <= e <= threshold *
+  capacity + d * rate - m``); then ``e = capacity - undock_energy`` and the AUV
+  is at the dock.
 
 The route's distance is the AUV's share of the plan's travelled distance
 (:meth:`~cpfleet.plan.timed_plan.TimedPlan.total_distance`): navigation legs,
@@ -245,13 +247,13 @@ def evaluate_route(instance: PlanningInstance, auv: str, route: Sequence[Step]) 
                         f"{label}: from {position} {auv} refuels at {dock}, not {step.waypoint}",
                     )
                 need(index, energy, instance.refuel_min_energy(auv, position, dock), label)
-                top = instance.refuel_max_energy(auv)
+                top = instance.refuel_start_max_energy(auv, position, dock)
                 slack = top - energy
                 margins.append(slack)
                 if slack < ENERGY_MARGIN:
                     raise _RuleError(
                         index,
-                        f"{label}: refuelling needs energy <= {float(top):.6g} (threshold - margin "
+                        f"{label}: refuelling needs energy <= {float(top):.6g} (bound - margin "
                         f"{float(ENERGY_MARGIN):g}), has {float(energy):.6g}",
                     )
                 distance += instance.distance(position, dock)

@@ -594,20 +594,31 @@ def _arc(
         if instance.refuel_dock(auv, p) != w:
             return None
         low = scale.up(instance.refuel_min_energy(auv, p, w) + margin)
-        if tail_max < low or tail_min > refuel_top or low > refuel_top:
-            return None
-        refuel = instance.refuel_duration(auv, p, w)
         undock = instance.undock_duration()
+        if instance.refuel_sails_first(auv, p, w):
+            # rexrov_navigate p -> w in the lag, then the refuel from w itself
+            nav = instance.nav_duration(auv, p, w)
+            top = refuel_top + scale.down(instance.nav_energy(auv, p, w))
+            lag = ticks_up(nav) + (sep if from_depot else 2 * sep)
+            refuel = instance.refuel_duration(auv, w, w)
+            error = tick_error(nav)
+        else:
+            top = refuel_top
+            lag = 0 if from_depot else sep
+            refuel = instance.refuel_duration(auv, p, w)
+            error = Fraction(0)
+        if tail_max < low or tail_min > top or low > top:
+            return None
         return Arc(
             tail.index,
             head.index,
-            0 if from_depot else sep,
+            lag,
             min_leave=low,
-            max_leave=refuel_top,
+            max_leave=top,
             dock_duration=ticks_up(refuel) + sep + ticks_up(undock),
             distance=instance.distance(p, w),
             inspection=Inspection.KEEPS if p == w else Inspection.CLEARS,
-            error=tick_error(refuel) + tick_error(undock),
+            error=error + tick_error(refuel) + tick_error(undock),
         )
     need_on_arrival = (
         head.energy_floor + head.energy_used if head.kind is NodeKind.VISIT else floor_tc
