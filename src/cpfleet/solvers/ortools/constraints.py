@@ -143,7 +143,9 @@ class Constraints:
 
         ``lag_ij`` is ``sep + ceil(nav(w_i, w_j)) + sep`` when the waypoints
         differ and ``j`` is not a dock copy, ``sep`` otherwise (one ``sep``
-        less from the depot, whose end is time 0).
+        less from the depot, whose end is time 0); into a dock copy that
+        sails first (:meth:`~cpfleet.planning.instance.PlanningInstance.refuel_sails_first`)
+        the navigation is in the lag and the refuel is from the dock itself.
         """
         m = self.model
         for v in self.vars.auvs.values():
@@ -173,6 +175,10 @@ class Constraints:
 
         .. math:: [x_{ij}]\\; d(w_i, j)\\,\\mathit{rate} + m \\le E_i \\le
                   \\mathit{threshold}\\cdot\\mathit{capacity} - m
+
+        or, when the refuel sails to the dock first (``d(w_i, j) rate`` above
+        the threshold), ``d(w_i, j) rate + reserve + m <= E_i <= threshold *
+        capacity + d(w_i, j) rate - m``.
 
         At a TC copy the image send (first) needs ``E_arrive >= 10 + m``, the
         sample send ``E_arrive - send * si >= 2 + m``:

@@ -213,18 +213,21 @@ class Arc:
     ----------
     lag
         Ticks from the tail's end to the head's start: ``sep + ceil(nav) + sep``
-        with a navigation, ``sep`` without (from the depot one ``sep`` less,
-        the plan starts at 0).
+        with a navigation (also into a dock copy the refuel sails to first),
+        ``sep`` without (from the depot one ``sep`` less, the plan starts at 0).
     navigates
-        Whether a ``rexrov_navigate`` joins the two waypoints.
+        Whether a ``rexrov_navigate`` joins the two waypoints (not set for a
+        refuel that sails first, whose window is in ``min_leave``/``max_leave``).
     drain
         Energy the navigation drains (scaled).
     min_leave
         Least leaving energy of the tail: ``d * rate + reserve + margin`` before
-        a navigation, ``d(p, dock) * rate + margin`` before a refuel (scaled).
+        a navigation or a refuel that sails first, ``d(p, dock) * rate + margin``
+        before another refuel (scaled).
     max_leave
         Most leaving energy of the tail (refuels: ``threshold * capacity -
-        margin``), or ``None``.
+        margin``, plus ``d(p, dock) * rate`` when the refuel sails first), or
+        ``None``.
     dock_duration
         For a dock head: ticks of refuel, separation and undock.
     distance
