@@ -4,7 +4,7 @@ For every AUV and its assigned visit groups the heuristic
 
 1. **orders** the visits: nearest neighbour from the AUV's start on navigation
    times, improved by 2-opt and or-opt moves on the open path; alternative
-   orders (visits grouped by refuelling dock, the reversed tail) are tried as
+   orders (visits grouped by refuelling dock, by region, the reversed tail) are tried as
    well, since the refuel window may fall better in one of them.  A preferred
    order (a warm start, e.g. the rest of an old plan) is tried first, with the
    groups it does not mention inserted where they lengthen it least;
@@ -464,10 +464,10 @@ def order_visits(
 ) -> list[list[VisitOption]]:
     """Candidate visit orders for ``auv`` over ``groups``, best travel time first.
 
-    The first is nearest neighbour + 2-opt/or-opt; the next visit the groups
-    dock by dock, then region by region (nearest area first; when there are
-    several docks, regions); the last is the first with its tail reversed.
-    Duplicates are removed.
+    The first is nearest neighbour + 2-opt/or-opt; then the groups dock by
+    dock and region by region (each when there are several such areas:
+    nearest area first, nearest neighbour inside); the last is the first with
+    its tail reversed.  Duplicates are removed.
     """
     return _candidate_orders(_Search(instance, None), auv, groups)
 
