@@ -147,17 +147,20 @@ def _expand(instance: PlanningInstance, auv: str, route: tuple[Step, ...]) -> li
         if step.kind is StepKind.REFUEL:
             assert asv is not None
             dock = step.waypoint
-            for name, frm, to in instance.refuel_legs(auv, position, dock):
+            legs = zip(
+                instance.refuel_legs(auv, position, dock),
+                instance.refuel_leg_durations(auv, position, dock),
+                strict=True,
+            )
+            for (name, frm, to), duration in legs:
                 if name == "rexrov_navigate":  # the refuel sails first
-                    items.append(
-                        _Item(name, (auv, frm, to), instance.nav_duration(auv, frm, to), index)
-                    )
+                    items.append(_Item(name, (auv, frm, to), duration, index))
                     continue
                 items.append(
                     _Item(
                         name,
                         (asv.name, auv, frm, to),
-                        instance.refuel_duration(auv, frm, to),
+                        duration,
                         index,
                         resource=_ASV,
                         dock=to,

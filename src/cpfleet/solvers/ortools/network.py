@@ -598,17 +598,15 @@ def _arc(
             return None
         low = scale.up(instance.refuel_min_energy(auv, p, w) + margin)
         undock = instance.undock_duration()
-        if instance.refuel_sails_first(auv, p, w):
+        *sail, refuel = instance.refuel_leg_durations(auv, p, w)
+        if sail:
             # rexrov_navigate p -> w in the lag, then the refuel from w itself
-            nav = instance.nav_duration(auv, p, w)
             top = refuel_top + scale.down(instance.nav_energy(auv, p, w))
-            lag = ticks_up(nav) + (sep if from_depot else 2 * sep)
-            refuel = instance.refuel_duration(auv, w, w)
-            error = tick_error(nav)
+            lag = ticks_up(sail[0]) + (sep if from_depot else 2 * sep)
+            error = tick_error(sail[0])
         else:
             top = refuel_top
             lag = 0 if from_depot else sep
-            refuel = instance.refuel_duration(auv, p, w)
             error = Fraction(0)
         if tail_max < low or tail_min > top or low > top:
             return None
