@@ -16,8 +16,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from cpfleet.pipeline import solve
 from cpfleet.scenarios import load_preset
-from cpfleet.solve import solve
 
 PROBLEMS = tuple(f"problem_{i}" for i in range(1, 7))
 

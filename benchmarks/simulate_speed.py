@@ -21,6 +21,8 @@ import time
 from collections.abc import Callable
 from typing import TypeVar
 
+from _machine import describe
+
 from cpfleet.scenarios import generate
 from cpfleet.simulator import (
     ExecutionReport,
@@ -56,6 +58,7 @@ def main() -> None:
     parser.add_argument("--step", type=float, nargs="+", default=[0.5, 0.1])
     args = parser.parse_args()
 
+    print(describe())
     mission = generate(None, regions=args.regions, robots=args.robots)
     t0 = time.perf_counter()
     plan = heuristic_planner(mission, PlanRequest(5.0))

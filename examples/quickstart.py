@@ -1,5 +1,5 @@
+from cpfleet import solve
 from cpfleet.scenarios import load_preset
-from cpfleet.solve import solve
 
 mission = load_preset("demo", robots=2)  # or "problem_1" ... "problem_6" (Table 1)
 result = solve(mission, mode="ga", time_limit=5, seed=0, workers=2)

@@ -24,10 +24,10 @@ matplotlib.use("Agg")
 
 from matplotlib.figure import Figure
 
+from cpfleet import solve
 from cpfleet.plotting import plot_execution, save_solution_plots
 from cpfleet.scenarios import load_preset
 from cpfleet.simulator import execute, simulate
-from cpfleet.solve import solve
 
 
 def main(out: Path) -> None:

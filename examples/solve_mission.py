@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import sys
 
+from cpfleet import solve
 from cpfleet.scenarios import load_preset
-from cpfleet.solve import solve
 
 
 def main() -> int:

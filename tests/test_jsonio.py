@@ -228,6 +228,20 @@ BAD_FILES = [
     ("can_act_repeated_waypoint", MissionError, "can_act.rexrov1[2]", 20, "listed twice"),
     ("constants_unknown_key", MissionFormatError, "constants.speed_of_sound", 5, "unknown key"),
     ("constants_out_of_range", MissionError, "constants.refuel_threshold", 5, "must be <= 1"),
+    # numbers outside cpfleet's supported ranges (cpfleet.mission's MIN_* and MAX_*)
+    ("waypoint_coordinate_too_large", MissionError, "waypoints[1].x", 7, "in [-1e7, 1e7] m"),
+    ("auv_speed_too_small", MissionError, "auvs[1].speed", 17, "in [0.001, 1000] m/s"),
+    ("auv_consumption_rate_too_large", MissionError, "auvs[1].consumption_rate", 17, "<= 1000"),
+    ("auv_recharge_rate_too_small", MissionError, "auvs[1].recharge_rate", 17, "in [0.01, 1e9]"),
+    ("capacity_too_large", MissionError, "auvs[1].image_capacity", 17, "<= 1000000"),
+    (
+        "constants_factor_too_large",
+        MissionError,
+        "constants.time_addition_factor",
+        5,
+        "in [0.001, 10]",
+    ),
+    ("distance_too_long", MissionError, "distance_table[1][2]", 22, "<= 30,000,000 m"),
 ]
 
 

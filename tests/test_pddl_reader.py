@@ -30,7 +30,13 @@ from cpfleet.mission import (
     TransmissionCentre,
     Waypoint,
 )
-from cpfleet.pddl.problem_reader import parse_problem, read_problem
+from cpfleet.pddl.problem_reader import (
+    MissingFluentError,
+    clean_problem,
+    parse_problem,
+    read_clean_problem,
+    read_problem,
+)
 from cpfleet.pddl.problem_writer import problem_to_pddl, write_problem
 
 
@@ -440,11 +446,12 @@ def test_repeated_goal_warns_and_counts_once() -> None:
     assert read.goals == base_mission().goals
 
 
-def test_missing_circle_perimeter_warns_and_uses_the_published_value() -> None:
+def test_missing_circle_perimeter_is_an_error_naming_the_fluent() -> None:
     text = _small_text().replace("    (= (circle-perimeter) 50.24)\n", "")
-    with pytest.warns(CpfleetWarning, match="circle-perimeter"):
-        read = parse_problem(text)
-    assert read.constants.circle_perimeter == DomainConstants().circle_perimeter
+    with pytest.raises(MissingFluentError, match=r"\(circle-perimeter\) is not initialised") as e:
+        parse_problem(text, "p.pddl")
+    assert e.value.source == "p.pddl" and e.value.field == "(circle-perimeter)"
+    assert e.value.line is not None
 
 
 def test_file_errors(tmp_path: Path) -> None:
@@ -488,6 +495,7 @@ BAD_CASES: list[tuple[str, type[CpfleetInputError], int, str]] = [
     ("observation_without_place", MissionError, 6, "has no (observation_at ob1 WAYPOINT)"),
     ("partial_coordinates", PddlSyntaxError, 7, "'wp1' has no cpfleet-coordinates comment"),
     ("sensor_on_two_auvs", UnsupportedPddlError, 17, "on board two AUVs"),
+    ("speed_too_small", MissionError, 20, "speed must be in [0.001, 1000] m/s"),
     ("text_after_define", PddlSyntaxError, 38, "unexpected text after"),
     ("timed_initial_literal", UnsupportedPddlError, 28, "timed initial literals"),
     ("two_surface_vehicles", UnsupportedPddlError, 10, "a second robot-surface 'wamv2'"),
@@ -526,3 +534,81 @@ def test_bad_files_raise(
         if "; <- error" in text
     ]
     assert marked in ([], [line]), "the '; <- error' marker must sit on the reported line"
+
+
+# ---------------------------------------------------------------------------
+# missing fluents and the problem a plan is checked against
+# ---------------------------------------------------------------------------
+
+
+def test_missing_domain_constant_depends_on_the_problems_domain() -> None:
+    text = _small_text().replace("    (= (time-addition-factor) 3.0)\n", "")
+    with pytest.raises(MissingFluentError, match=r"\(time-addition-factor\) is not initialised"):
+        parse_problem(text)
+    other = text.replace("(:domain cpfleet_surface_auvs)", "(:domain my_domain)")
+    with pytest.warns(CpfleetWarning) as record:
+        read = parse_problem(other)
+    assert any("(time-addition-factor)" in str(w.message) for w in record)
+    assert read.constants.time_addition_factor == DomainConstants().time_addition_factor
+    published = problem_to_pddl(base_mission(), flavour="icaps2019")
+    assert "time-addition-factor" not in published
+    assert parse_problem(published).constants == DomainConstants()
+
+
+def test_missing_total_distance_is_an_error() -> None:
+    text = _small_text().replace("    (= (total-distance) 0)\n", "")
+    with pytest.raises(MissingFluentError, match=r"\(total-distance\)") as caught:
+        parse_problem(text, "p.pddl")
+    assert caught.value.field == "(total-distance)" and caught.value.source == "p.pddl"
+
+
+def test_one_way_distances_keep_pddl_meaning() -> None:
+    mission = base_mission().replace(distance_table={("wp0", "wp1"): 5.0, ("wp1", "wp0"): 5.0})
+    text = problem_to_pddl(mission).replace("    (= (distance wp1 wp0) 5.0)\n", "")
+    with pytest.warns(CpfleetWarning, match=r"\(distance wp1 wp0\) not initialised"):
+        read = parse_problem(text)
+    assert not read.symmetric_distances
+    assert read.has_distance("wp0", "wp1") and not read.has_distance("wp1", "wp0")
+    with pytest.raises(KeyError):
+        read.distance("wp1", "wp0")
+    assert read.has_distance("wp0", "wp0") and not read.has_distance("wp0", "wp2")
+
+
+def test_missing_dock_self_distance_rules_out_refuelling_from_the_dock() -> None:
+    text = _small_text()
+    line = next(ln for ln in text.splitlines(True) if "(distance wp2 wp2)" in ln)
+    with pytest.warns(CpfleetWarning, match=r"\(distance wp2 wp2\) is not initialised"):
+        read = parse_problem(text.replace(line, ""))
+    assert not read.symmetric_distances and not read.has_distance("wp2", "wp2")
+    assert read.has_distance("wp0", "wp2") and read.has_distance("wp2", "wp0")
+
+
+def test_no_can_act_fact_means_nobody_acts_anywhere() -> None:
+    text = "".join(ln for ln in _small_text().splitlines(True) if "rexrov_can_act" not in ln)
+    with pytest.warns(CpfleetWarning, match="no AUV may navigate or act anywhere"):
+        read = parse_problem(text)
+    assert read.can_act == {a.name: frozenset() for a in base_mission().auvs}
+
+
+def test_clean_problem_drops_only_the_ignored_input(tmp_path: Path) -> None:
+    text = _small_text().replace(
+        "    asv1 - robot-surface\n", "    asv1 - robot-surface\n    h1 h2 - heron\n"
+    )
+    text = text.replace(
+        "(robot_surface_available asv1)",
+        "(robot_surface_available asv1) (heron_at h1 wp0)\n    (= (heron_speed h2) 1)",
+    )
+    path = tmp_path / "p.pddl"
+    path.write_text(text, encoding="utf-8")
+    with pytest.warns(IgnoredInputWarning):
+        mission = read_problem(path)
+    cleaned = read_clean_problem(path)
+    assert cleaned.ignored_objects == ("h1", "h2") and cleaned.removed == 2
+    assert cleaned.description() == (
+        f"{path} without the ignored objects h1, h2 (2 fact(s) and fluent(s) mentioning them)"
+    )
+    assert "heron" not in cleaned.text and "h1" not in cleaned.text
+    assert cleaned.text == _small_text()  # the rest, comments and layout, as given
+    assert parse_problem(cleaned.text) == mission
+    unchanged = clean_problem(_small_text(), "q.pddl")
+    assert not unchanged.changed and unchanged.description() == "q.pddl"

@@ -7,7 +7,7 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from hypothesis import given
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from unified_planning.io import PDDLReader
 
@@ -102,6 +102,7 @@ def test_format_number(value: float, text: str) -> None:
     assert format_number(value) == text
 
 
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])  # no time limits
 @given(st.floats(allow_nan=False, allow_infinity=False))
 def test_format_number_round_trips_every_float(value: float) -> None:
     text = format_number(value)

@@ -6,7 +6,7 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cpfleet.exceptions import PlanFormatError
@@ -37,7 +37,7 @@ def _decimal(max_decimals: int) -> st.SearchStrategy[Fraction]:
 _names = st.from_regex(r"[a-z][a-z0-9_\-]{0,12}", fullmatch=True)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.lists(
         st.tuples(_decimal(9), _names, st.lists(_names, max_size=4), _decimal(9)),

@@ -33,7 +33,10 @@ or a value of the wrong JSON type is an error, never dropped.  Errors name the
 dotted path of the offending field (``auvs[1].speed``) and, when the document
 came from text, the line and column in it.  Structural problems raise
 :class:`MissionFormatError`; invalid values and references raise
-:class:`~cpfleet.exceptions.MissionError`.
+:class:`~cpfleet.exceptions.MissionError`.  A number outside cpfleet's
+supported range (a coordinate beyond ``MAX_COORDINATE``, a speed outside
+``[MIN_SPEED, MAX_SPEED]``, ...: the value ranges of :mod:`cpfleet.mission`)
+is an invalid value, reported with its path and line like any other.
 """
 
 from __future__ import annotations
@@ -50,6 +53,7 @@ from cpfleet.exceptions import CpfleetInputError, MissionError, MissionFormatErr
 from cpfleet.mission import (
     ASV,
     AUV,
+    MAX_DISTANCE,
     DockingPoint,
     DomainConstants,
     Goal,
@@ -654,6 +658,13 @@ class _Decoder:
             if d < 0:
                 raise self.error(
                     f"distance must be >= 0, got {entry[2]!r}", (*here, 2), MissionError
+                )
+            if d > MAX_DISTANCE:
+                raise self.error(
+                    f"distance must be <= {MAX_DISTANCE:,.0f} m (cpfleet's supported range), "
+                    f"got {entry[2]!r}",
+                    (*here, 2),
+                    MissionError,
                 )
             if (a, b) in table:
                 raise self.error(f"distance {a} -> {b} is given more than once", here, MissionError)

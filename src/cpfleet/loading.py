@@ -6,6 +6,18 @@ Every command that takes a mission accepts the same forms:
 * a preset name (``problem_3``, see :func:`~cpfleet.scenarios.preset_names`);
 * a ``.json`` file written by :func:`~cpfleet.jsonio.write_mission`;
 * a ``.pddl`` problem file of the oil-platform domain.
+
+A mission read from a ``.pddl`` file does not remember the file: a
+:class:`~cpfleet.mission.Mission` is a value (compared, hashed, written to
+JSON, changed with :meth:`~cpfleet.mission.Mission.replace` or ``robots``),
+and a path carried along would outlive the changes that make it no longer
+describe the mission.  The file is named where it matters instead: a plan for
+the file's mission must be valid for the file itself, so pass it to
+:func:`cpfleet.pipeline.solve` as ``problem=`` (:func:`problem_file` gives it
+for a MISSION argument, ``None`` for a preset or a JSON file)::
+
+    mission = load_mission("problem.pddl")
+    result = solve(mission, problem=problem_file("problem.pddl"))
 """
 
 from __future__ import annotations
@@ -24,7 +36,7 @@ from cpfleet.scenarios import (
     with_static_refuelling,
 )
 
-__all__ = ["MISSION_SUFFIXES", "REFUELLING_MODES", "load_mission"]
+__all__ = ["MISSION_SUFFIXES", "REFUELLING_MODES", "load_mission", "problem_file"]
 
 #: File suffixes a mission file may have (compared case-insensitively).
 MISSION_SUFFIXES = (".json", ".pddl")
@@ -83,6 +95,20 @@ def load_mission(
     if refuelling == "static":
         mission = with_static_refuelling(mission)
     return mission
+
+
+def problem_file(spec: str | Path | None) -> Path | None:
+    """The PDDL problem file a MISSION argument names, or ``None``.
+
+    ``None`` for nothing, a preset name or a ``.json`` file; the path of a
+    ``.pddl`` file otherwise (resolved as :func:`load_mission` does: a string
+    that is a preset name is the preset).  A plan for the mission must be
+    valid for this file (see :func:`cpfleet.pipeline.solve`'s ``problem``).
+    """
+    if spec is None or (isinstance(spec, str) and spec in preset_names()):
+        return None
+    path = Path(spec)
+    return path if path.suffix.lower() == ".pddl" else None
 
 
 def _read_file(spec: str | Path) -> Mission:

@@ -38,6 +38,18 @@ __all__ = [
     "ASV",
     "AUV",
     "DISTANCE_DECIMALS",
+    "MAX_CONSUMPTION_RATE",
+    "MAX_COORDINATE",
+    "MAX_DISTANCE",
+    "MAX_DURATION",
+    "MAX_ENERGY",
+    "MAX_RECHARGE_RATE",
+    "MAX_SPEED",
+    "MAX_STORAGE",
+    "MAX_TIME_FACTOR",
+    "MIN_RECHARGE_RATE",
+    "MIN_SPEED",
+    "MIN_TIME_FACTOR",
     "Capability",
     "DockingPoint",
     "DomainConstants",
@@ -51,6 +63,53 @@ __all__ = [
 
 #: Number of decimals kept for distances derived from coordinates.
 DISTANCE_DECIMALS = 4
+
+# -- value ranges ------------------------------------------------------------
+# Every number of a mission must lie in a physically meaningful, finite range.
+# The ranges are generous, but they keep every quantity cpfleet derives from
+# them finite in floating point and far inside the int64 integers of the
+# CP-SAT model, where times count milliseconds and energies are scaled to
+# integers (by at most 2**40 / capacity, or by 10**6):
+#
+# * the longest leg (the diagonal of the coordinate box, <= MAX_DISTANCE) at the
+#   slowest speed and the largest time factor takes 3e7 / 1e-3 * 10 = 3e11 s,
+#   3e14 ms; a refuel takes at most MAX_ENERGY / MIN_RECHARGE_RATE = 1e11 s;
+#   so even a model of thousands of route steps stays below 2**62 ms;
+# * the energy of the longest leg is at most MAX_DISTANCE * MAX_CONSUMPTION_RATE
+#   = 3e10 (3e16 after a scale of 10**6), and the model keeps only legs within
+#   a capacity of at most MAX_ENERGY (1e15 scaled);
+# * stores and storage units are at most MAX_STORAGE.
+
+#: Largest absolute value of a waypoint coordinate (``x``, ``y``) and largest depth, in m.
+MAX_COORDINATE = 1e7
+
+#: Longest distance of a leg (distance-table entries, the circle perimeter), in m;
+#: the diagonal of the coordinate box (about 2.9e7 m) is shorter.
+MAX_DISTANCE = 3e7
+
+#: Slowest and fastest vehicle speed (AUVs and the ASV), in m/s.
+MIN_SPEED = 1e-3
+MAX_SPEED = 1e3
+
+#: Largest energy quantity (capacities, initial energies, the domain's energies).
+MAX_ENERGY = 1e9
+
+#: Largest consumption rate, in energy units per metre.
+MAX_CONSUMPTION_RATE = 1e3
+
+#: Slowest and fastest recharge rate, in energy units per second.
+MIN_RECHARGE_RATE = 1e-2
+MAX_RECHARGE_RATE = 1e9
+
+#: Longest duration constant of the domain (undock, send, take image, ...), in s.
+MAX_DURATION = 1e7
+
+#: Smallest and largest time factor (``time_addition_factor``, ``explore_time_factor``).
+MIN_TIME_FACTOR = 1e-3
+MAX_TIME_FACTOR = 10.0
+
+#: Largest storage capacity, initial store level and storage units of a capture.
+MAX_STORAGE = 10**6
 
 _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_\-]*")
 
@@ -92,7 +151,9 @@ def _check_number(
         )
 
 
-def _check_int(owner: str, field_name: str, value: object, *, minimum: int = 0) -> None:
+def _check_int(
+    owner: str, field_name: str, value: object, *, minimum: int = 0, maximum: int = MAX_STORAGE
+) -> None:
     if isinstance(value, bool) or not isinstance(value, int):
         raise MissionError(
             f"{owner}: {field_name} must be an integer, got {value!r}", field=field_name
@@ -101,6 +162,43 @@ def _check_int(owner: str, field_name: str, value: object, *, minimum: int = 0) 
         raise MissionError(
             f"{owner}: {field_name} must be >= {minimum}, got {value!r}", field=field_name
         )
+    if value > maximum:
+        raise MissionError(
+            f"{owner}: {field_name} must be <= {maximum} (cpfleet's supported range), "
+            f"got {value!r}",
+            field=field_name,
+        )
+
+
+def _show(value: float) -> str:
+    """``1e7`` rather than ``1e+07``: a bound as a message quotes it."""
+    text = f"{value:g}"
+    mantissa, sep, exponent = text.partition("e")
+    return f"{mantissa}e{int(exponent)}" if sep else text
+
+
+def _check_range(
+    owner: str,
+    field_name: str,
+    value: float,
+    low: float | None,
+    high: float,
+    unit: str,
+) -> None:
+    """``value`` (a finite number, already checked) within cpfleet's supported range.
+
+    ``low`` ``None`` means no lower limit beyond the field's own check.  The
+    ranges are the ``MIN_*`` and ``MAX_*`` constants at the top of the module.
+    """
+    if (low is None or value >= low) and value <= high:
+        return
+    span = f"<= {_show(high)}" if low is None else f"in [{_show(low)}, {_show(high)}]"
+    if unit:
+        span = f"{span} {unit}"
+    raise MissionError(
+        f"{owner}: {field_name} must be {span} (cpfleet's supported range), got {value!r}",
+        field=field_name,
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -136,9 +234,12 @@ class Waypoint:
         _check_name("Waypoint", "name", self.name)
         owner = f"Waypoint '{self.name}'"
         _check_number(owner, "x", self.x)
+        _check_range(owner, "x", self.x, -MAX_COORDINATE, MAX_COORDINATE, "m")
         _check_number(owner, "y", self.y)
+        _check_range(owner, "y", self.y, -MAX_COORDINATE, MAX_COORDINATE, "m")
         if self.depth is not None:
             _check_number(owner, "depth", self.depth, minimum=0.0)
+            _check_range(owner, "depth", self.depth, None, MAX_COORDINATE, "m")
         if self.region is not None:
             _check_int(owner, "region", self.region)
 
@@ -267,14 +368,21 @@ class AUV:
         owner = f"AUV '{self.name}'"
         _check_name(owner, "start", self.start)
         _check_number(owner, "speed", self.speed, minimum=0.0, strict=True)
+        _check_range(owner, "speed", self.speed, MIN_SPEED, MAX_SPEED, "m/s")
         _check_number(owner, "energy_capacity", self.energy_capacity, minimum=0.0, strict=True)
+        _check_range(owner, "energy_capacity", self.energy_capacity, None, MAX_ENERGY, "units")
         if self.initial_energy is None:
             object.__setattr__(self, "initial_energy", float(self.energy_capacity))
         _check_number(
             owner, "initial_energy", self.initial_energy, minimum=0.0, maximum=self.energy_capacity
         )
         _check_number(owner, "consumption_rate", self.consumption_rate, minimum=0.0)
+        _check_range(
+            owner, "consumption_rate", self.consumption_rate, None, MAX_CONSUMPTION_RATE, "units/m"
+        )
         _check_number(owner, "recharge_rate", self.recharge_rate, minimum=0.0, strict=True)
+        low, high = MIN_RECHARGE_RATE, MAX_RECHARGE_RATE
+        _check_range(owner, "recharge_rate", self.recharge_rate, low, high, "units/s")
         _check_int(owner, "image_capacity", self.image_capacity, minimum=1)
         _check_int(owner, "sample_capacity", self.sample_capacity, minimum=1)
         _check_int(owner, "initial_image_data", self.initial_image_data)
@@ -362,9 +470,16 @@ class ASV:
         owner = f"ASV '{self.name}'"
         _check_name(owner, "start", self.start)
         _check_number(owner, "speed", self.speed, minimum=0.0, strict=True)
+        _check_range(owner, "speed", self.speed, MIN_SPEED, MAX_SPEED, "m/s")
         _check_number(owner, "energy_capacity", self.energy_capacity, minimum=0.0, strict=True)
+        _check_range(owner, "energy_capacity", self.energy_capacity, None, MAX_ENERGY, "units")
         _check_number(owner, "consumption_rate", self.consumption_rate, minimum=0.0)
+        _check_range(
+            owner, "consumption_rate", self.consumption_rate, None, MAX_CONSUMPTION_RATE, "units/m"
+        )
         _check_number(owner, "recharge_rate", self.recharge_rate, minimum=0.0, strict=True)
+        low, high = MIN_RECHARGE_RATE, MAX_RECHARGE_RATE
+        _check_range(owner, "recharge_rate", self.recharge_rate, low, high, "units/s")
 
 
 # ---------------------------------------------------------------------------
@@ -515,6 +630,11 @@ class DomainConstants:
         )
         for fname in positive:
             _check_number(owner, fname, getattr(self, fname), minimum=0.0, strict=True)
+        _check_range(owner, "circle_perimeter", self.circle_perimeter, None, MAX_DISTANCE, "m")
+        for fname in ("time_addition_factor", "explore_time_factor"):
+            _check_range(owner, fname, getattr(self, fname), MIN_TIME_FACTOR, MAX_TIME_FACTOR, "")
+        for fname in positive[3:]:
+            _check_range(owner, fname, getattr(self, fname), None, MAX_DURATION, "s")
         for fname in (
             "navigation_reserve",
             "recharge_amount",
@@ -526,6 +646,7 @@ class DomainConstants:
             "send_sample_min_energy",
         ):
             _check_number(owner, fname, getattr(self, fname), minimum=0.0)
+            _check_range(owner, fname, getattr(self, fname), None, MAX_ENERGY, "units")
         _check_number(owner, "refuel_threshold", self.refuel_threshold, minimum=0.0, maximum=1.0)
 
     def is_default(self) -> bool:
@@ -570,8 +691,9 @@ class Mission:
         Domain constants.
     distance_table
         Explicit distances ``{(a, b): d}``; when given it is used for every
-        leg (missing reverse legs use the symmetric entry) and coordinates are
-        only for clustering and plots.  When ``None``, distances are Euclidean.
+        leg (missing reverse legs use the symmetric entry unless
+        ``symmetric_distances`` is false) and coordinates are only for
+        clustering and plots.  When ``None``, distances are Euclidean.
     close_to
         Explicit refuelling-point allocation ``{waypoint: dock}`` (PDDL
         ``close_to``).  ``None`` means the dynamic allocation: every waypoint
@@ -579,6 +701,15 @@ class Mission:
     can_act
         Explicit permissions ``{auv: waypoints}`` (PDDL ``rexrov_can_act``).
         ``None`` means every AUV may act everywhere.
+    symmetric_distances
+        How ``distance_table`` is read.  ``True`` (the default): a leg
+        ``a -> b`` missing from the table takes the entry of ``b -> a``, and
+        ``a -> a`` is 0.  ``False``: the table's entries are the legs, as in
+        PDDL, where an uninitialised ``(distance a b)`` makes every action
+        reading it inapplicable; a leg (``a -> a`` included) is defined only
+        by its own entry.  The PDDL reader sets it to ``False`` for a problem
+        that gives a distance in one direction only or lacks a waypoint's
+        distance to itself.  Without a table it has no effect.
     description
         Free text.
     """
@@ -596,6 +727,7 @@ class Mission:
     close_to: Mapping[str, str] | None = None
     can_act: Mapping[str, frozenset[str]] | None = None
     description: str = ""
+    symmetric_distances: bool = True
 
     def __post_init__(self) -> None:
         for fname in ("waypoints", "observation_points", "docks", "auvs", "goals"):
@@ -714,6 +846,11 @@ class Mission:
                         f"distance table: distance {a} -> {b} must be a finite number >= 0, "
                         f"got {d!r}"
                     )
+                if d > MAX_DISTANCE:
+                    raise MissionError(
+                        f"distance table: distance {a} -> {b} must be <= {_show(MAX_DISTANCE)} m "
+                        f"(cpfleet's supported range), got {d!r}"
+                    )
         dock_names = {d.waypoint for d in self.docks}
         if self.close_to is not None:
             for wp, dock_wp in self.close_to.items():
@@ -799,32 +936,41 @@ class Mission:
         """Distance in metres between waypoints ``a`` and ``b``.
 
         From the explicit table when the mission has one (``d(a, b)``, else
-        ``d(b, a)``, else 0 when ``a == b``), otherwise the Euclidean norm of the
+        ``d(b, a)``, else 0 when ``a == b``; with ``symmetric_distances``
+        false only ``d(a, b)``), otherwise the Euclidean norm of the
         coordinates rounded to :data:`DISTANCE_DECIMALS` decimals.
 
         Raises
         ------
         KeyError
-            When the table has no entry for the leg.
+            When the table defines no distance for the leg (see
+            :meth:`has_distance`).
         """
+        table = self.distance_table
+        if table is not None and (a, b) in table:
+            return table[(a, b)]
+        if table is not None and not self.symmetric_distances:
+            raise KeyError(f"no distance from {a!r} to {b!r}")
         if a == b:
-            if self.distance_table is not None and (a, a) in self.distance_table:
-                return self.distance_table[(a, a)]
             return 0.0
-        if self.distance_table is not None:
-            table = self.distance_table
-            if (a, b) in table:
-                return table[(a, b)]
+        if table is not None:
             if (b, a) in table:
                 return table[(b, a)]
             raise KeyError(f"no distance between {a!r} and {b!r}")
         return self.euclidean_distance(a, b)
 
     def has_distance(self, a: str, b: str) -> bool:
-        """Whether :meth:`distance` is defined for the leg ``a -> b``."""
-        if a == b or self.distance_table is None:
+        """Whether :meth:`distance` is defined for the leg ``a -> b``.
+
+        Always without a table; with one, when it holds ``a -> b``, or (unless
+        ``symmetric_distances`` is false) ``b -> a`` or ``a == b``.
+        """
+        table = self.distance_table
+        if table is None or (a, b) in table:
             return True
-        return (a, b) in self.distance_table or (b, a) in self.distance_table
+        if not self.symmetric_distances:
+            return False
+        return a == b or (b, a) in table
 
     def euclidean_distance(self, a: str, b: str) -> float:
         """Euclidean distance of the coordinates, rounded to :data:`DISTANCE_DECIMALS`."""

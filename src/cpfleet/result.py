@@ -20,18 +20,25 @@ from typing import Any
 
 from cpfleet.plan.timed_plan import TimedAction, TimedPlan
 from cpfleet.planning.allocation import Allocation
+from cpfleet.planning.diagnosis import Finding
 from cpfleet.planning.schedule import Schedule
 
 __all__ = ["ProgressEvent", "Result", "Status", "TracePoint", "relative_gap"]
 
 
 class Status(StrEnum):
-    """Solve status: a proven optimum, a plan, a proof of infeasibility, or none of these."""
+    """Solve status: a proven optimum, a plan, a proof of infeasibility, or none of these.
+
+    ``INTERRUPTED``: the solve was stopped (Ctrl-C, SIGTERM or a
+    :class:`~cpfleet.stopping.StopRequest`) before its time limit; the result
+    holds the best plan found until then, if any.
+    """
 
     OPTIMAL = "optimal"
     FEASIBLE = "feasible"
     INFEASIBLE = "infeasible"
     UNKNOWN = "unknown"
+    INTERRUPTED = "interrupted"
 
 
 @dataclass(frozen=True, slots=True)
@@ -113,9 +120,19 @@ class Result:
     check_report
         The checker's report when the plan was found invalid.
     reason
-        Why the mission is infeasible, or why no plan was found.
+        Why the mission is infeasible, or why no plan was found: one line per
+        distinct cause, capped at
+        :data:`~cpfleet.planning.diagnosis.REASON_LIMIT` characters.
+    findings
+        Every finding of :func:`~cpfleet.planning.diagnosis.diagnose` when it
+        proved the mission infeasible (``reason`` groups and caps them).
     domain_name
         The PDDL domain the plan was checked against.
+    checked_problem
+        The problem the plan was checked against: the user's problem file
+        (with a note when the objects cpfleet ignored, and the facts about
+        them, were left out of the checked copy), or the problem written from
+        the mission; ``None`` when not checked.
     """
 
     status: Status
@@ -135,7 +152,9 @@ class Result:
     plan_valid: bool | None = None
     check_report: str | None = None
     reason: str | None = None
+    findings: tuple[Finding, ...] = ()
     domain_name: str | None = None
+    checked_problem: str | None = None
 
     # -- objective values, from the plan --------------------------------------
 
@@ -184,6 +203,8 @@ class Result:
         if self.domain_name is not None and self.plan_valid is not None:
             verdict = "valid" if self.plan_valid else "INVALID"
             lines.append(f"checked against domain {self.domain_name}: {verdict}")
+            if self.checked_problem is not None:
+                lines.append(f"and problem {self.checked_problem}")
         return lines
 
     def write_plan(self, path: str | Path) -> None:
@@ -228,7 +249,9 @@ class Result:
             "actions": self.actions,
             "plan_valid": self.plan_valid,
             "domain": self.domain_name,
+            "checked_problem": self.checked_problem,
             "reason": self.reason,
+            "findings": [f.to_dict() for f in self.findings],
             "energy_used": {a: float(e) for a, e in self.energy_used.items()},
             "allocation": (
                 {a: list(g) for a, g in self.allocation.groups.items()}
@@ -267,6 +290,8 @@ class Result:
         if self.plan_valid is not None:
             verdict = "valid" if self.plan_valid else "INVALID"
             lines.append(f"plan      {verdict} under {self.domain_name} (cpfleet checker)")
+            if self.checked_problem is not None:
+                lines.append(f"checked   against {self.checked_problem}")
         if self.reason:
-            lines.append(f"reason    {self.reason}")
+            lines.append("reason    " + self.reason.replace("\n", "\n" + " " * 10))
         return "\n".join(lines)

@@ -72,7 +72,10 @@ def test_make_peers_names() -> None:
 def _fake_kairos(
     folder: Path, plans: list[str], *, sleep: float = 0.0, code: int = 0
 ) -> KairosPeer:
-    """A program with Kairos's interface that writes ``plans`` as FILE.1, FILE.2, ..."""
+    """A program with Kairos's interface that writes ``plans`` as FILE.1, FILE.2, ...
+
+    After its ``sleep`` it writes ``folder/finished``: a program killed before never does.
+    """
     sources = []
     for i, text in enumerate(plans, start=1):
         src = folder / f"source_{i}.txt"
@@ -90,6 +93,7 @@ def _fake_kairos(
         "    print(f'[   {0.1 * (i + 1):.3f}s] [search] plan {i} with 3 actions, cost 1',"
         " file=sys.stderr)\n"
         f"time.sleep({sleep})\n"
+        f"open({str(folder / 'finished')!r}, 'w').close()\n"
         f"sys.exit({code})\n",
         encoding="utf-8",
     )
@@ -156,6 +160,7 @@ def test_unreadable_plan_is_a_parse_error(tmp_path: Path, problem_file: Path) ->
 def test_exit_code_meaning_without_plans(tmp_path: Path, problem_file: Path) -> None:
     run = _run(_fake_kairos(tmp_path, [], code=11), problem_file, tmp_path / "r", 5)
     assert run.returncode == 11 and run.outcome == "timeout" and run.status == "timeout"
+    assert (tmp_path / "finished").exists()  # a peer that ran to its end
 
 
 def test_overrunning_peer_is_killed(
@@ -164,7 +169,7 @@ def test_overrunning_peer_is_killed(
     monkeypatch.setattr(peers_module, "GRACE_SECONDS", 0.2)
     run = _run(_fake_kairos(tmp_path, [], sleep=30), problem_file, tmp_path / "r", 0.3)
     assert run.killed and run.returncode is None
-    assert run.wall_s < 10
+    assert not (tmp_path / "finished").exists()  # killed during its 30 s sleep
     assert run.status == "killed"
 
 

@@ -45,10 +45,14 @@ def test_respects_existing_can_act() -> None:
     m = m.replace(can_act={"rexrov1": frozenset({"wp24", "wp11", "wp20"}), "rexrov2": everywhere})
     inst = compile_instance(m)
     alloc = allocate(inst)
-    assert [inst.groups[g].waypoint for g in alloc.groups["rexrov1"]] == ["wp24"]
+    assert {inst.groups[g].waypoint for g in alloc.groups["rexrov1"]} <= {"wp24"}
     facts = alloc.can_act_facts(inst)
-    assert facts["rexrov1"] == {"wp24", "wp11", "wp20"}
+    assert {"wp11", "wp20"} <= facts["rexrov1"] <= {"wp24", "wp11", "wp20"}
     assert {"wp21", "wp22", "wp23", "wp11", "wp20"} <= facts["rexrov2"]
+    # the data goal needs a full store of 5 images, which only all five image
+    # visits give: the store step (6) leaves wp24's visit with rexrov2 as well
+    assert not alloc.groups["rexrov1"]
+    assert len(alloc.groups["rexrov2"]) == 5
 
 
 def test_deterministic() -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -61,9 +60,10 @@ def test_impossible_assignment_is_reported() -> None:
 def test_presets(preset: str, robots: int, validate_binary: Path) -> None:
     m = load_preset(preset, robots)
     inst = compile_instance(m)
-    t0 = time.perf_counter()
     res = construct_schedule(inst, allocate(inst).groups)
-    assert time.perf_counter() - t0 < 2.0
+    # its work, not its seconds (benchmarks/heuristic_speed.py times it): a few
+    # candidate orders per AUV, repairs included (at most 5 per AUV measured)
+    assert 0 < res.programmes <= 8 * robots
     assert coverage_problems(inst, res.schedule) == []
     # VAL on the small and the largest preset only (the checker on all)
     assert_valid_cpfleet(

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from fractions import Fraction
 
 import pytest
@@ -47,18 +46,21 @@ def test_cached_leg_numbers_equal_the_domain_expressions() -> None:
 
 @pytest.mark.parametrize("robots", [1, 2, 3])
 def test_largest_preset_is_fast_and_deterministic(robots: int) -> None:
+    # fast in work, not seconds (benchmarks/heuristic_speed.py times it: about
+    # 0.1 s on one core): a few station programmes per AUV, each leg computed once
     m = load_preset("problem_6", robots)
     runs = []
     for _ in range(2):
         inst = compile_instance(m)
         groups = allocate(inst).groups
-        t0 = time.perf_counter()
-        res = construct_schedule(inst, groups)
-        runs.append((time.perf_counter() - t0, res))
-    assert min(t for t, _ in runs) < 1.0  # about 0.1 s on one core
-    first, second = runs[0][1], runs[1][1]
+        runs.append(construct_schedule(inst, groups))
+    first, second = runs
     assert dict(first.schedule.routes) == dict(second.schedule.routes)
     assert first.makespan == second.makespan
+    assert (first.programmes, first.legs) == (second.programmes, second.legs)
+    assert 0 < first.programmes <= 8 * robots
+    waypoints = len(m.waypoints)
+    assert 0 < first.legs <= robots * waypoints * (waypoints - 1)
     assert not first.budget_exhausted
 
 
@@ -66,9 +68,7 @@ def test_zero_budget_still_returns_a_complete_valid_schedule() -> None:
     m = sweep_mission(30, 6)
     inst = compile_instance(m)
     groups = allocate(inst).groups
-    t0 = time.perf_counter()
     res = construct_schedule(inst, groups, time_limit=0.0)
-    elapsed = time.perf_counter() - t0
     assert res.budget_exhausted
     assert coverage_problems(inst, res.schedule) == []
     for auv, route in res.schedule.routes.items():
@@ -76,7 +76,8 @@ def test_zero_budget_still_returns_a_complete_valid_schedule() -> None:
     assert schedule_to_plan(inst, res.schedule).makespan == res.makespan
     full = construct_schedule(inst, groups)
     assert not full.budget_exhausted
-    assert elapsed < 5.0
+    # the spent budget cuts the work (benchmarks/heuristic_speed.py times both)
+    assert res.programmes < full.programmes
 
 
 def test_negative_budget_is_misuse() -> None:

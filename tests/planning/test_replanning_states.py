@@ -15,6 +15,7 @@ import pytest
 from missions import assert_valid_cpfleet
 
 from cpfleet.mission import GoalKind, Mission
+from cpfleet.pipeline import solve
 from cpfleet.planning.allocation import allocate
 from cpfleet.planning.diagnosis import diagnose, stranded_reason
 from cpfleet.planning.export import schedule_to_plan
@@ -24,7 +25,6 @@ from cpfleet.planning.routes import coverage_problems
 from cpfleet.result import Status
 from cpfleet.scenarios import load_preset
 from cpfleet.simulator.replanning import AuvState, state_mission
-from cpfleet.solve import solve
 
 
 def _state(waypoint: str, energy: float, done_points: int) -> Mission:

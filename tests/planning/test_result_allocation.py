@@ -14,10 +14,10 @@ import pytest
 
 from cpfleet.checker import check_plan
 from cpfleet.pddl.problem_writer import problem_to_pddl
+from cpfleet.pipeline import solve
 from cpfleet.planning.instance import compile_instance
 from cpfleet.resources import domain_path
 from cpfleet.scenarios import load_preset
-from cpfleet.solve import solve
 from cpfleet.val import run_val
 
 

@@ -13,9 +13,9 @@ from cpfleet.cli import main
 from cpfleet.mission import AUV
 from cpfleet.pddl.problem_reader import read_problem
 from cpfleet.pddl.problem_writer import problem_to_pddl
+from cpfleet.pipeline import solve
 from cpfleet.plan.timed_plan import read_plan
 from cpfleet.result import Status
-from cpfleet.solve import solve
 from cpfleet.val import val_check_plan
 
 

@@ -9,6 +9,7 @@ import pytest
 from missions import assert_valid_cpfleet
 
 from cpfleet.mission import GoalKind
+from cpfleet.pipeline import solve
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning.allocation import allocate
 from cpfleet.planning.export import export_schedule, schedule_to_plan
@@ -19,7 +20,6 @@ from cpfleet.planning.schedule import Schedule
 from cpfleet.result import Status
 from cpfleet.scenarios import load_preset
 from cpfleet.simulator.replanning import PlanRequest, default_planner, heuristic_planner
-from cpfleet.solve import solve
 
 
 def test_plan_round_trips_to_its_schedule() -> None:
@@ -109,7 +109,7 @@ def test_infeasible_hint_is_repaired() -> None:
 
 
 def test_replanning_planners_pass_the_hint(monkeypatch: pytest.MonkeyPatch) -> None:
-    solve_module = importlib.import_module("cpfleet.solve")
+    solve_module = importlib.import_module("cpfleet.pipeline")
     m = load_preset("problem_1", 1)
     inst = compile_instance(m)
     plan = schedule_to_plan(inst, construct_schedule(inst, allocate(inst).groups).schedule)

@@ -231,7 +231,7 @@ def test_save_solution_plots(small: tuple[Mission, TimedPlan], tmp_path: Path) -
 
 
 def test_save_solution_plots_of_a_result(demo: tuple[Mission, TimedPlan], tmp_path: Path) -> None:
-    from cpfleet.solve import solve
+    from cpfleet.pipeline import solve
 
     mission, _ = demo
     result = solve(mission, time_limit=1.0, workers=1, seed=0, check=False)

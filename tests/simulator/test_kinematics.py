@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cpfleet.simulator.kinematics import (
@@ -47,6 +47,7 @@ def test_ground_speed_head_tail_and_cross_current() -> None:
     assert math.isnan(ground_speeds(east, s, np.array([0.0, 0.6]))[0])
 
 
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])  # no time limits
 @given(
     angle=st.floats(0, 2 * math.pi),
     cu=st.floats(-0.3, 0.3),
@@ -82,7 +83,7 @@ def test_unlimited_acceleration_is_pure_cruise() -> None:
     assert p.duration == pytest.approx(10.0 / 0.5 + 5.0 / 0.25)
 
 
-@settings(max_examples=60)
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     lengths=st.lists(st.floats(0.0, 50.0), min_size=1, max_size=8),
     caps=st.lists(st.floats(0.05, 1.5), min_size=8, max_size=8),

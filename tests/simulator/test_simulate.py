@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -259,7 +258,9 @@ def test_seeded_perturbation_is_reproducible(small_mission: Mission, small_plan:
 
 
 @settings(
-    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=30,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
 @given(
     cu=st.floats(-0.2, 0.2),
@@ -293,13 +294,25 @@ def test_demo_plan_executes_as_planned(demo_mission: Mission, demo_plan: TimedPl
     assert not sim.errors
 
 
-def test_long_plan_is_simulated_quickly() -> None:
+def test_long_plan_is_simulated_quickly(monkeypatch: pytest.MonkeyPatch) -> None:
+    # quickly in work, not seconds (benchmarks/simulate_speed.py times it): the
+    # dispatcher jumps from event to event and the traces hold the step's samples
+    from cpfleet.simulator.world import World
+
     mission = generate(None, regions=30, robots=6)
     plan = heuristic_planner(mission, PlanRequest(2.0))
     assert plan is not None and len(plan) >= 500
-    t0 = time.perf_counter()
+    rounds = [0]
+    advance = World.advance
+
+    def counted(self: World, t: float) -> object:
+        rounds[0] += 1
+        return advance(self, t)
+
+    monkeypatch.setattr(World, "advance", counted)
     sim = simulate(mission, plan)
-    elapsed = time.perf_counter() - t0
-    assert elapsed < 10.0  # loose: the benchmark measures the real figure
+    assert 0 < rounds[0] <= 4 * len(plan)  # about 2.5 per action measured
+    for trace in sim.traces.values():
+        assert len(trace.t) <= sim.executed_makespan / sim.config.step + 4 * len(plan)
     assert not sim.goals_lost
     assert sim.executed_makespan == pytest.approx(float(plan.makespan), abs=sim.config.step)

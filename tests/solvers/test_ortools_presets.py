@@ -127,12 +127,67 @@ def test_cp_sat_is_skipped_when_its_model_cannot_be_built_in_time() -> None:
     assert 0 < out.lower_bound <= hint.makespan
 
 
-def test_solve_stays_near_its_limit_on_a_mission_too_big_for_cp_sat() -> None:
+class _FrozenClock:
+    """The ``time`` module as a solve's modules see it, with a clock that stands still.
+
+    Every budget decision then follows from the time limit and the mission
+    alone, however busy the machine (``benchmarks/skip_speed.py`` measures
+    the seconds).
+    """
+
+    def __init__(self) -> None:
+        self.reads = 0
+
+    def perf_counter(self) -> float:
+        self.reads += 1
+        return 0.0
+
+    def __getattr__(self, name: str) -> object:
+        import time
+
+        return getattr(time, name)
+
+
+def test_solve_stays_near_its_limit_on_a_mission_too_big_for_cp_sat(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import importlib
+
+    import cpfleet.solvers.ortools.ordering as ordering
+    import cpfleet.solvers.ortools.solve as cp_solve
     from cpfleet import solve
     from cpfleet.scenarios import sweep_mission
 
+    top = importlib.import_module("cpfleet.pipeline")
+    clocks = {"solve": _FrozenClock(), "solve_cp": _FrozenClock()}
+    monkeypatch.setattr(top, "time", clocks["solve"])
+    monkeypatch.setattr(cp_solve, "time", clocks["solve_cp"])
+    budgets: list[float] = []
+    real_solve_cp = top.solve_cp
+
+    def solve_cp_spy(*args: object, time_limit: float, **kw: object) -> object:
+        budgets.append(time_limit)
+        return real_solve_cp(*args, time_limit=time_limit, **kw)
+
+    built: list[str] = []
+
+    def no_model(name: str) -> object:
+        def spy(*args: object, **kw: object) -> None:
+            built.append(name)
+            raise AssertionError(f"{name} built a model too big for the time limit")
+
+        return spy
+
+    monkeypatch.setattr(top, "solve_cp", solve_cp_spy)
+    # the two models whose building grows with the mission: CP-SAT's network and
+    # the relaxed orders' (about 111 000 and 37 000 arcs here)
+    monkeypatch.setattr(cp_solve, "build_network", no_model("CP-SAT"))
+    monkeypatch.setattr(ordering, "_route_order", no_model("the relaxed orders"))
+
     mission = sweep_mission(30, 1)
     result = solve(mission, time_limit=4, seed=0, workers=1)
+    assert built == []  # both skipped
+    assert all(c.reads > 0 for c in clocks.values())  # the clocks were the ones read
+    assert len(budgets) == 1 and 0 < budgets[0] < 4  # CP-SAT's share, inside the limit
     assert result.plan_valid is True
     assert result.reason is not None and "CP-SAT skipped" in result.reason
-    assert result.solve_seconds < 4 * 1.5

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from tiny import brute_force_goal_orders, brute_force_routes, tiny_mission
 
+from cpfleet.pipeline import simple_lower_bound
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import PlanningInstance, compile_instance
 from cpfleet.planning.routes import evaluate_route
-from cpfleet.solve import simple_lower_bound
 from cpfleet.solvers.ortools import solve_cp
 from cpfleet.solvers.ortools.ordering import relaxed_orders
 from cpfleet.solvers.ortools.relaxation import (
@@ -177,14 +177,18 @@ def test_relaxed_orders_follow_the_stores() -> None:
     assert evaluate_route(inst, "rexrov1", built.schedule.routes["rexrov1"]).feasible
 
 
-def test_relaxed_orders_skip_a_model_too_big_to_build_in_its_share() -> None:
-    import time
-
+def test_relaxed_orders_skip_a_model_too_big_to_build_in_its_share(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The skip is asserted on the models built, not on the seconds taken
+    # (benchmarks/skip_speed.py times it): a spy stands in for the model.
+    import cpfleet.solvers.ortools.ordering as ordering
     from cpfleet.planning.allocation import allocate
     from cpfleet.scenarios import sweep_mission
     from cpfleet.solvers.ortools.ordering import (
         ORDER_MAX_BUILD_SHARE,
         ORDER_SECONDS_PER_ARC,
+        OrderResult,
         order_arcs,
     )
 
@@ -192,19 +196,32 @@ def test_relaxed_orders_skip_a_model_too_big_to_build_in_its_share() -> None:
     groups = sorted(allocate(inst, seed=0).groups["rexrov1"])
     arcs = order_arcs(inst, "rexrov1", groups)
     assert arcs > 30_000  # 150 groups and the TC copies its stores force
-    share = 0.9 * arcs * ORDER_SECONDS_PER_ARC / ORDER_MAX_BUILD_SHARE
-    t0 = time.perf_counter()
-    (result,) = relaxed_orders(
-        inst,
-        {"rexrov1": groups},
-        {},
-        time_limit=share,
-        seed=0,
-        workers=1,
-        deterministic=False,
-    )
-    assert time.perf_counter() - t0 < share / 2
+    built: list[float] = []
+
+    def spy(_inst: object, auv: str, *args: object, time_limit: float, **kw: object) -> object:
+        built.append(time_limit)
+        return OrderResult(auv, (), (), None, False, 0.0)
+
+    monkeypatch.setattr(ordering, "_route_order", spy)
+    threshold = arcs * ORDER_SECONDS_PER_ARC / ORDER_MAX_BUILD_SHARE
+
+    def relaxed(share: float) -> OrderResult:
+        (result,) = relaxed_orders(
+            inst,
+            {"rexrov1": groups},
+            {},
+            time_limit=share,
+            seed=0,
+            workers=1,
+            deterministic=False,
+        )
+        return result
+
+    result = relaxed(0.9 * threshold)
+    assert built == []  # skipped: no model built
     assert result.order == () and result.objective is None and result.deterministic_time == 0
+    relaxed(1.1 * threshold)
+    assert built == [pytest.approx(1.1 * threshold)]  # a share that fits builds it
 
 
 def test_deterministic_runs_with_a_hint_give_the_same_schedule() -> None:

@@ -6,7 +6,7 @@ tolerance 0.001) against the very domain and problem files the run was about;
 a plan that either of them rejects counts as *unsolved*.  When VAL is not
 installed its verdict is ``None`` and only the checker's counts.
 
-:func:`run_cpfleet` solves a mission with :func:`cpfleet.solve.solve` and
+:func:`run_cpfleet` solves a mission with :func:`cpfleet.pipeline.solve` and
 returns a :class:`RunRecord`, the row every paper table is made of.
 """
 
@@ -339,7 +339,7 @@ def run_cpfleet(
     mission
         The mission.
     mode, time_limit, seed, workers, deterministic
-        Passed to :func:`cpfleet.solve.solve`.
+        Passed to :func:`cpfleet.pipeline.solve`.
     domain
         The PDDL domain the plan must be valid under (default: cpfleet's).
     problem
@@ -351,8 +351,8 @@ def run_cpfleet(
         Check the plan at all (``False``: :attr:`CpfleetRun.verdict` is ``None``,
         for callers that check it against a problem of their own).
     """
+    from cpfleet.pipeline import domain_flavour, solve
     from cpfleet.resources import domain_path
-    from cpfleet.solve import domain_flavour, solve
 
     domain_file = Path(domain) if domain is not None else domain_path()
     result = solve(

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from cpfleet.exceptions import CpfleetInputError
+from cpfleet.files import check_output_path, write_text_atomic
 from cpfleet.jsonio import mission_to_json
 from cpfleet.mission import Mission
 from cpfleet.pddl.problem_writer import DOMAIN_NAMES, problem_to_pddl
@@ -86,10 +87,9 @@ def _run(args: argparse.Namespace) -> int:
         sys.stdout.write(text)
         return 0
     path = Path(args.out)
-    if not path.parent.is_dir():
-        raise CpfleetInputError(f"--out: folder {str(path.parent)!r} does not exist")
+    check_output_path(path, "--out")
     try:
-        path.write_text(text, encoding="utf-8")
+        write_text_atomic(path, text)
     except OSError as exc:
         raise CpfleetInputError(f"--out: cannot write {str(path)!r}: {exc.strerror}") from None
     print(

@@ -22,8 +22,12 @@ verdict.  The JSON report holds at least ``planned_makespan``,
 ``min_energy_margin``; ``--plot-out`` writes the map with the trajectories,
 the Gantt chart of the executed actions and the energy and storage profiles.
 
+The domain, the report file and the plot folder are checked before the
+simulation starts (exit 2 when one cannot be used); the report is written
+atomically.
+
 Exit status: 0 when every goal was achieved and no battery ran dry, 1
-otherwise, 2 on bad input.
+otherwise, 2 on bad input, 130 when interrupted.
 """
 
 from __future__ import annotations
@@ -86,21 +90,55 @@ def _read_plan(spec: str) -> Any:
     return read_plan(spec)
 
 
-def _check(domain: Path, mission: Any, plan: Any) -> tuple[bool | None, str | None]:
-    """The checker's verdict on ``plan`` under ``domain`` (``None`` when unavailable)."""
+def _check(
+    domain: Path, mission: Any, plan: Any, spec: str | None
+) -> tuple[bool | None, str | None]:
+    """The checker's verdict on ``plan`` under ``domain`` (``None`` when unavailable).
+
+    For a ``.pddl`` MISSION ``spec`` the plan is checked against that file as
+    given, less only the objects cpfleet ignores and the facts about them
+    (:func:`~cpfleet.pddl.problem_reader.read_clean_problem`); otherwise
+    against the problem written from ``mission``.
+    """
     try:
         from cpfleet.checker import check_plan
+        from cpfleet.loading import problem_file
+        from cpfleet.pddl.problem_reader import read_clean_problem
         from cpfleet.pddl.problem_writer import problem_to_pddl
-        from cpfleet.solve import domain_flavour
+        from cpfleet.pipeline import domain_flavour
     except ImportError:
         return None, "the plan checker is not available"
-    problem = problem_to_pddl(mission, flavour=domain_flavour(domain))
+    user_problem = problem_file(spec)
+    if user_problem is not None:
+        problem = read_clean_problem(user_problem).text
+    else:
+        problem = problem_to_pddl(mission, flavour=domain_flavour(domain))
     result = check_plan(domain, problem, plan)
     return bool(result.valid), None if result.valid else result.report(5)
 
 
+def _check_files(args: argparse.Namespace) -> None:
+    """Check the domain and every output location before simulating."""
+    from cpfleet.cli.solve_cmd import check_domain_file
+    from cpfleet.files import check_distinct_paths, check_output_folder, check_output_path
+
+    if args.report_out is not None:
+        check_output_path(args.report_out, "--report-out")
+    if args.plot_out is not None:
+        check_output_folder(args.plot_out, "--plot-out")
+    inputs: dict[str, str | Path | None] = {"--domain": args.domain}
+    if args.plan != "-":
+        inputs["PLAN"] = args.plan
+    if Path(args.mission).exists():
+        inputs["MISSION"] = args.mission
+    check_distinct_paths(inputs, {"--report-out": args.report_out})
+    if args.domain is not None:
+        check_domain_file(args.domain)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``cpfleet simulate`` with parsed ``args``; returns the exit status."""
+    from cpfleet.files import write_text_atomic
     from cpfleet.loading import load_mission
     from cpfleet.simulator import EventKind, execute, parse_current, parse_fault
 
@@ -108,8 +146,7 @@ def run(args: argparse.Namespace) -> int:
         raise CpfleetInputError(f"--time-limit must be > 0, got {args.time_limit}")
     if args.step is not None and not args.step > 0:
         raise CpfleetInputError(f"--step must be > 0, got {args.step}")
-    if args.domain is not None and not args.domain.is_file():
-        raise FileNotFoundError(2, "no such file", str(args.domain))
+    _check_files(args)
     mission = load_mission(args.mission, robots=args.robots)
     plan = _read_plan(args.plan)
     if len(plan) == 0:
@@ -119,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
     valid: bool | None = None
     check_report: str | None = None
     if args.domain is not None:
-        valid, check_report = _check(args.domain, mission, plan)
+        valid, check_report = _check(args.domain, mission, plan, args.mission)
     report = execute(
         mission,
         plan,
@@ -141,7 +178,7 @@ def run(args: argparse.Namespace) -> int:
         if check_report:
             data["check_report"] = check_report
     if args.report_out is not None:
-        args.report_out.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+        write_text_atomic(args.report_out, json.dumps(data, indent=2) + "\n")
     written: list[Path] = []
     if args.plot_out is not None:
         import matplotlib

@@ -5,7 +5,7 @@
     cpfleet solve [MISSION] [--domain D] [--robots R] [--mode ga|joint]
                   [--time-limit S] [--seed N] [--workers W] [--deterministic]
                   [--plan-out FILE] [--report-out FILE.json] [--problem-out FILE.pddl]
-                  [--quiet]
+                  [--plot-out DIR] [--quiet]
 
 MISSION is a preset name, a ``.json`` or ``.pddl`` mission file, or nothing
 for the bundled default preset.  The timed plan is written to ``plan.txt`` in
@@ -13,25 +13,48 @@ the current folder unless ``--plan-out`` names another file (``-`` prints it
 on standard output).  ``--domain`` names the PDDL domain the plan must be
 valid under (cpfleet's bundled domain by default; with the published
 ``domain_surface_auvs`` file the problem is written in the ``icaps2019``
-flavour); the plan is checked against it and ``--problem-out`` writes the
-matching problem.  A live progress line (elapsed time, best makespan, bound,
+flavour).  The plan is checked against that domain and, for a ``.pddl``
+MISSION, against that file as given (less only the objects of types the
+domain lacks, and the facts about them, which cpfleet ignores with a warning;
+the summary and the report's ``checked_problem`` say so), otherwise against
+the problem written from the mission.  ``--problem-out`` writes the problem
+the plan was checked against: for a ``.pddl`` MISSION the file's cleaned copy
+(the file itself when nothing was ignored), otherwise the mission written for
+the domain.  A live progress line (elapsed time, best makespan, bound,
 gap) goes to standard error unless ``--quiet``.
 
+Before any solving, every input is read and every output location checked:
+a missing, unreadable or malformed ``--domain``, an output in a folder that
+does not exist or is not writable, an output path that is a directory or
+empty, and an output path that is the same file as an input or as another
+output (after resolving symbolic links) are errors (exit 2).  Outputs are
+written atomically (a temporary file in the same folder, then renamed), so an
+interrupted or failed run never leaves a half-written file.  When no plan is
+found the ``--plan-out`` file is not touched: an old file there stays as it
+was, standard error says ``no plan: PATH left unchanged`` and the JSON report
+says ``"plan_written": false``.
+
+SIGINT (Ctrl-C) or SIGTERM stops the search within a second; the best plan
+found so far is exported, checked and written like any result, with status
+``interrupted``, and the exit status is 130 (nothing is written when there is
+no plan yet).  A second signal abandons the run at once.
+
 Exit status: 0 with a valid plan, 1 when no plan was found (infeasible or
-unknown) or the plan failed its check, 2 on bad input.
+unknown) or the plan failed its check, 2 on bad input, 130 when interrupted.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from cpfleet.exceptions import CpfleetInputError
-from cpfleet.result import ProgressEvent, Result
+from cpfleet.result import ProgressEvent, Result, Status
 
-__all__ = ["DEFAULT_PLAN_FILE", "register", "run"]
+__all__ = ["DEFAULT_PLAN_FILE", "check_domain_file", "register", "run"]
 
 #: Where the plan goes without ``--plan-out``.
 DEFAULT_PLAN_FILE = "plan.txt"
@@ -77,7 +100,14 @@ def register(subparsers: Any) -> None:
         help=f"timed plan file (default {DEFAULT_PLAN_FILE}; '-' for standard output)",
     )
     p.add_argument("--report-out", type=Path, default=None, metavar="FILE.json")
-    p.add_argument("--problem-out", type=Path, default=None, metavar="FILE.pddl")
+    p.add_argument(
+        "--problem-out",
+        type=Path,
+        default=None,
+        metavar="FILE.pddl",
+        help="write the problem the plan was checked against (for a .pddl MISSION: that "
+        "file, less the objects of unknown types cpfleet ignored and their facts)",
+    )
     p.add_argument(
         "--plot-out",
         type=Path,
@@ -94,6 +124,9 @@ class _ProgressLine:
 
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled and sys.stderr is not None
+        # on a terminal the line is rewritten in place; elsewhere (a log file,
+        # a pipe) each update is a line of its own
+        self.in_place = self.enabled and sys.stderr.isatty()
         self.width = 0
 
     def __call__(self, event: ProgressEvent) -> None:
@@ -105,29 +138,91 @@ class _ProgressLine:
             f"[{event.elapsed:7.2f} s] {event.phase:9s} makespan {objective}  "
             f"bound {event.bound:.3f} s  gap {gap}"
         )
+        if not self.in_place:
+            sys.stderr.write(text + "\n")
+            sys.stderr.flush()
+            return
         pad = max(0, self.width - len(text))
         sys.stderr.write("\r" + text + " " * pad)
         sys.stderr.flush()
         self.width = len(text)
 
     def close(self) -> None:
-        if self.enabled and self.width:
+        if self.in_place and self.width:
             sys.stderr.write("\n")
             sys.stderr.flush()
 
 
+def _outputs(args: argparse.Namespace) -> dict[str, str | Path | None]:
+    plan_out = None if args.plan_out == "-" else args.plan_out
+    return {
+        "--plan-out": plan_out,
+        "--report-out": args.report_out,
+        "--problem-out": args.problem_out,
+    }
+
+
+def _check_files(args: argparse.Namespace) -> None:
+    """Check every input and output location before solving (see the module docstring)."""
+    from cpfleet.files import check_distinct_paths, check_output_folder, check_output_path
+
+    outputs = _outputs(args)
+    for option, path in outputs.items():
+        if path is not None:
+            check_output_path(path, option)
+    if args.plot_out is not None:
+        check_output_folder(args.plot_out, "--plot-out")
+    inputs: dict[str, str | Path | None] = {"--domain": args.domain}
+    if args.mission is not None and Path(args.mission).exists():
+        inputs["MISSION"] = args.mission
+    check_distinct_paths(inputs, outputs)
+    if args.domain is not None:
+        check_domain_file(args.domain)
+
+
+def check_domain_file(path: Path) -> None:
+    """Read and parse ``path``; it must declare the actions cpfleet's plans use.
+
+    Raises
+    ------
+    CpfleetInputError
+        When the file is missing, unreadable, not PDDL, malformed, or lacks an
+        action (or has another parameter count) that cpfleet's plans use.
+    """
+    from cpfleet.pddl.domain import read_domain
+    from cpfleet.resources import domain_path
+
+    if path.is_dir():
+        raise CpfleetInputError(f"--domain: {path} is a directory, not a PDDL domain file")
+    domain = read_domain(path)
+    reference = read_domain(domain_path())
+    theirs = {name: len(a.parameters) for name, a in domain.actions.items()}
+    missing = [
+        f"{name} ({len(a.parameters)} parameters)"
+        for name, a in reference.actions.items()
+        if theirs.get(name) != len(a.parameters)
+    ]
+    if missing:
+        raise CpfleetInputError(
+            f"domain {domain.name!r} is not an oil-platform domain cpfleet can plan for: "
+            f"it lacks {', '.join(missing[:4])}" + (" ..." if len(missing) > 4 else ""),
+            source=path,
+            field="--domain",
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``cpfleet solve`` with parsed ``args``; returns the exit status."""
-    from cpfleet.loading import load_mission
+    from cpfleet.files import write_text_atomic
+    from cpfleet.loading import load_mission, problem_file
     from cpfleet.pddl.problem_writer import write_problem
-    from cpfleet.solve import domain_flavour, solve
+    from cpfleet.pipeline import domain_flavour, solve
 
     if args.time_limit <= 0:
         raise CpfleetInputError(f"--time-limit must be > 0, got {args.time_limit}")
     if args.workers is not None and args.workers < 1:
         raise CpfleetInputError(f"--workers must be >= 1, got {args.workers}")
-    if args.domain is not None and not args.domain.is_file():
-        raise FileNotFoundError(2, "no such file", str(args.domain))
+    _check_files(args)
     mission = load_mission(args.mission, robots=args.robots)
     flavour = domain_flavour(args.domain) if args.domain is not None else "cpfleet"
     line = _ProgressLine(not args.quiet)
@@ -141,19 +236,37 @@ def run(args: argparse.Namespace) -> int:
             deterministic=args.deterministic,
             progress=line,
             domain=args.domain,
+            problem=problem_file(args.mission),
         )
     finally:
         line.close()
 
-    if args.problem_out is not None:
-        write_problem(mission, args.problem_out, flavour=flavour)
+    plan_written = False
     if result.plan is not None:
         if args.plan_out == "-":
             sys.stdout.write(result.plan_text())
         else:
             result.write_plan(args.plan_out)
+            plan_written = True
+    elif args.plan_out != "-":
+        state = "left unchanged" if Path(args.plan_out).exists() else "not written"
+        print(f"cpfleet: no plan: {args.plan_out} {state}", file=sys.stderr)
+    if args.problem_out is not None:
+        user_problem = problem_file(args.mission)
+        if user_problem is not None:
+            # the problem the plan was checked against: the user's file as given,
+            # less only the objects cpfleet ignored and the facts about them
+            from cpfleet.files import write_text_atomic as write_problem_text
+            from cpfleet.pddl.problem_reader import read_clean_problem
+
+            write_problem_text(args.problem_out, read_clean_problem(user_problem).text)
+        else:
+            write_problem(mission, args.problem_out, flavour=flavour)
     if args.report_out is not None:
-        args.report_out.write_text(result.to_json() + "\n", encoding="utf-8")
+        report = result.to_dict()
+        report["plan_written"] = plan_written
+        report["plan_file"] = str(args.plan_out) if plan_written else None
+        write_text_atomic(args.report_out, json.dumps(report, indent=2) + "\n")
     plots: list[Path] = []
     if args.plot_out is not None and result.plan is not None:
         from cpfleet.plotting import save_solution_plots
@@ -163,6 +276,8 @@ def run(args: argparse.Namespace) -> int:
         _print_summary(result, args)
         for path in plots:
             print(f"plot      written to {path}")
+    if result.status is Status.INTERRUPTED:
+        return 130
     if result.plan is None or result.plan_valid is False:
         return 1
     return 0

@@ -18,11 +18,39 @@ cpfleet's own domain (see :mod:`cpfleet.pddl.problem_writer`) are read alike:
   exactly as in PDDL);
 * explicit ``distance`` facts become :attr:`Mission.distance_table`,
   ``close_to`` facts :attr:`Mission.close_to`, ``rexrov_can_act`` facts
-  :attr:`Mission.can_act` (no such fact at all means ``None``: everywhere);
+  :attr:`Mission.can_act`;
 * ``(circle-perimeter)`` and cpfleet's constant functions become
-  :class:`~cpfleet.mission.DomainConstants` (missing constants keep the
-  published values, which the published domain hard-codes);
+  :class:`~cpfleet.mission.DomainConstants`;
 * goals: the five goal predicates, checked against the observation points.
+
+Missing fluents
+---------------
+Under PDDL an uninitialised fluent makes every action that reads it
+inapplicable, so the reader never fills one in silently.  Per fluent:
+
+* ``(circle-perimeter)`` and ``(total-distance)`` (read by the explorations,
+  and increased by every navigation, refuel and exploration, of both domains):
+  missing, they raise :class:`MissingFluentError`;
+* cpfleet's constant functions (``(time-addition-factor)``...): missing in a
+  problem of ``cpfleet_surface_auvs``, whose actions read them, they raise
+  :class:`MissingFluentError`; a problem of ``domain_surface_auvs`` has none
+  (that domain hard-codes the published values, which the mission then holds);
+  a problem naming another domain (or none) gets the published values with one
+  :class:`~cpfleet.exceptions.CpfleetWarning` naming them;
+* an AUV's nine fluents and the ASV's speed: missing, they raise
+  :class:`MissingFluentError`; the ASV's energy, consumption and recharge
+  fluents are read by no action of either domain and keep the
+  :class:`~cpfleet.mission.ASV` defaults when missing;
+* ``ob_image_capture`` and ``ob_sample_inspection``: missing (or zero), the
+  observation point's data is ``None``, which makes the action impossible
+  exactly as in PDDL;
+* ``distance``: a leg is defined by its own fact only.  A problem that gives a
+  distance in one direction only, or lacks a waypoint's distance to itself,
+  is read with ``Mission.symmetric_distances = False``: those legs are
+  undefined and cpfleet plans without them (with one warning for the one-way
+  distances); a pair without any fact is no leg either way;
+* ``rexrov_can_act``: no such fact at all means that no AUV may act anywhere,
+  as in PDDL (with a warning).
 
 Coordinates come from cpfleet's structured comments when present
 (``; cpfleet-coordinates wp21 12.5 40.0 depth=3.0 region=1``); otherwise they
@@ -34,10 +62,20 @@ defaults the reader restores ``None`` for them, so that a written mission reads
 back equal.  The ``:metric`` is checked but is not part of a mission.
 
 Malformed input raises :class:`~cpfleet.exceptions.PddlSyntaxError`, a wrong
-value or reference :class:`~cpfleet.exceptions.MissionError`, and a construct
-a :class:`~cpfleet.mission.Mission` cannot express
+value or reference :class:`~cpfleet.exceptions.MissionError` (a missing fluent
+:class:`MissingFluentError`), and a construct a
+:class:`~cpfleet.mission.Mission` cannot express
 :class:`~cpfleet.exceptions.UnsupportedPddlError`; each names the source, line
 and column and what was expected.
+
+Checking plans against the file
+-------------------------------
+The objects the reader ignores (and the facts, fluents and goals that mention
+them) make the file unreadable to a plan checker that knows the domain, as
+VAL and ``cpfleet check`` are.  :func:`clean_problem` and
+:func:`read_clean_problem` return the user's text without exactly that ignored
+input (everything else, comments and layout included, is kept), which is what
+``cpfleet solve`` checks its plan against and writes with ``--problem-out``.
 """
 
 from __future__ import annotations
@@ -74,7 +112,27 @@ from cpfleet.mission import (
 from cpfleet.pddl.problem_writer import COMMENT_PREFIX, CONSTANT_FUNCTIONS, DOMAIN_NAMES
 from cpfleet.pddl.sexpr import SExpr, SList, Symbol, parse_sexprs, read_pddl_text
 
-__all__ = ["CPFLEET_TYPES", "FUNCTIONS", "PREDICATES", "parse_problem", "read_problem"]
+__all__ = [
+    "CPFLEET_TYPES",
+    "FUNCTIONS",
+    "PREDICATES",
+    "CleanProblem",
+    "MissingFluentError",
+    "clean_problem",
+    "parse_problem",
+    "read_clean_problem",
+    "read_problem",
+]
+
+
+class MissingFluentError(MissionError):
+    """A fluent the domain reads is not initialised in the problem's ``:init``.
+
+    Under PDDL the actions that read it could never be applied, so cpfleet
+    neither plans with an invented value nor reports such a plan valid.
+    :attr:`field` is the fluent, e.g. ``"(time-addition-factor)"``.
+    """
+
 
 #: The object types of the domain family.
 CPFLEET_TYPES: tuple[str, ...] = (
@@ -236,6 +294,156 @@ def read_problem(path: str | Path, *, known_types: Collection[str] | None = None
     return _parse(text, str(p), known_types)
 
 
+@dataclass(frozen=True, slots=True)
+class CleanProblem:
+    """A problem text without the input the reader ignores, for checking plans against.
+
+    Attributes
+    ----------
+    source
+        Where the text came from (a path, or ``"<string>"``).
+    text
+        The text as given, less the declarations of :attr:`ignored_objects`
+        and every ``:init`` fact and fluent that mentions one of them or uses a
+        predicate or function of :attr:`ignored_symbols` (a line left empty is
+        dropped; everything else, comments included, is kept).
+    ignored_objects
+        The objects of types the domain lacks, as declared.
+    ignored_symbols
+        Predicates and functions outside the domain whose facts were dropped.
+    removed
+        Number of ``:init`` items dropped.
+    """
+
+    source: str
+    text: str
+    ignored_objects: tuple[str, ...] = ()
+    ignored_symbols: tuple[str, ...] = ()
+    removed: int = 0
+
+    @property
+    def changed(self) -> bool:
+        """Whether anything was left out."""
+        return bool(self.ignored_objects or self.ignored_symbols)
+
+    def description(self) -> str:
+        """What a plan checked against :attr:`text` was checked against, in words."""
+        if not self.changed:
+            return self.source
+        parts = []
+        if self.ignored_objects:
+            parts.append(f"the ignored objects {', '.join(self.ignored_objects)}")
+        if self.ignored_symbols:
+            parts.append(f"the ignored symbols {', '.join(self.ignored_symbols)}")
+        return (
+            f"{self.source} without {' and '.join(parts)} "
+            f"({self.removed} fact(s) and fluent(s) mentioning them)"
+        )
+
+
+def clean_problem(
+    text: str, source: str = "<string>", *, known_types: Collection[str] | None = None
+) -> CleanProblem:
+    """``text`` without the objects, facts and fluents :func:`parse_problem` ignores.
+
+    A plan cpfleet makes for the mission :func:`parse_problem` reads from
+    ``text`` is checked against :attr:`CleanProblem.text`: the user's problem
+    as given, less only what the mission leaves out (objects of types the
+    domain lacks and the facts about them, facts of unknown predicates and
+    functions), which a plan checker knowing the domain would refuse.  The
+    reader's warnings are not issued again.
+
+    Raises
+    ------
+    CpfleetInputError
+        As :func:`parse_problem`, when ``text`` is not a readable problem.
+    """
+    reader = _ProblemReader(text, str(source), known_types)
+    reader.read()
+    removals = reader.removals
+    if not removals:
+        return CleanProblem(str(source), text)
+    starts = _line_offsets(text)
+
+    def offset(node: SExpr) -> int:
+        return starts[node.line - 1] + node.column - 1
+
+    spans: list[tuple[int, int]] = []
+    for first, last in removals:
+        begin = offset(first)
+        if isinstance(last, Symbol):
+            end = offset(last) + len(last.text)
+        else:
+            end = _close(text, offset(last))
+        # drop the whole line when nothing but blanks remains on it
+        line_begin = text.rfind("\n", 0, begin) + 1
+        line_end = text.find("\n", end)
+        line_end = len(text) if line_end < 0 else line_end
+        if not text[end:line_end].strip():
+            if not text[line_begin:begin].strip():
+                begin, end = line_begin, min(len(text), line_end + 1)
+            else:  # no blanks left at the end of the line
+                while begin > line_begin and text[begin - 1] in " \t":
+                    begin -= 1
+        spans.append((begin, end))
+    spans.sort()
+    pieces: list[str] = []
+    position = 0
+    for begin, end in spans:
+        if begin < position:  # overlapping spans: a line already dropped
+            begin = position
+        pieces.append(text[position:begin])
+        position = max(position, end)
+    pieces.append(text[position:])
+    objects = tuple(
+        (record.what.split("'")[1] if "'" in record.what else record.what)
+        for record in reader.ignored_objects.values()
+    )
+    symbols = tuple(
+        (record.what.split("'")[1] if "'" in record.what else record.what)
+        for record in reader.unknown_symbols.values()
+    )
+    items = sum(1 for first, last in removals if first is last)
+    return CleanProblem(str(source), "".join(pieces), objects, symbols, items)
+
+
+def read_clean_problem(
+    path: str | Path, *, known_types: Collection[str] | None = None
+) -> CleanProblem:
+    """:func:`clean_problem` of the problem file ``path`` (UTF-8)."""
+    p = Path(path)
+    return clean_problem(read_pddl_text(p), str(p), known_types=known_types)
+
+
+def _line_offsets(text: str) -> list[int]:
+    """Offset of the first character of each line of ``text``."""
+    starts = [0]
+    for i, ch in enumerate(text):
+        if ch == "\n":
+            starts.append(i + 1)
+    return starts
+
+
+def _close(text: str, begin: int) -> int:
+    """Offset just after the ``)`` closing the list that opens at ``begin``."""
+    depth = 0
+    i = begin
+    while i < len(text):
+        ch = text[i]
+        if ch == ";":
+            newline = text.find("\n", i)
+            i = len(text) if newline < 0 else newline
+            continue
+        if ch == "(":
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+            if depth == 0:
+                return i + 1
+        i += 1
+    return len(text)
+
+
 def _parse(text: str, source: str, known_types: Collection[str] | None) -> Mission:
     """Read ``text``; warnings are issued at the end, attributed to the public caller."""
     reader = _ProblemReader(text, source, known_types)
@@ -325,6 +533,10 @@ class _ProblemReader:
         self.facts: dict[str, list[_Fact]] = {p: [] for p in PREDICATES}
         self.fluents: dict[tuple[str, tuple[str, ...]], _Value] = {}
         self.notes: list[tuple[str, type[Warning]]] = []  # warnings to issue, in order
+        self.domain_name: str | None = None  # the problem's (:domain NAME), lower-cased
+        self.init_node: SList | None = None
+        self.removals: list[tuple[SExpr, SExpr]] = []  # ignored input: first and last node
+        self.deferred: list[tuple[str, type[Warning]]] = []  # issued once the mission is built
 
     # -- errors and warnings --------------------------------------------------
 
@@ -346,6 +558,17 @@ class _ProblemReader:
             column=node.column if node is not None else None,
         )
 
+    def missing_fluent(self, fluent: str, message: str) -> MissingFluentError:
+        """``fluent`` is not initialised: the error points at the ``(:init`` section."""
+        node = self.init_node
+        return MissingFluentError(
+            f"{fluent} is not initialised in :init; {message}",
+            source=self.source,
+            line=node.line if node is not None else None,
+            column=node.column if node is not None else None,
+            field=fluent,
+        )
+
     def unsupported(self, message: str, node: SExpr | None = None) -> UnsupportedPddlError:
         return UnsupportedPddlError(
             message,
@@ -354,10 +577,16 @@ class _ProblemReader:
             column=node.column if node is not None else None,
         )
 
-    def warn(self, message: str, line: int | None, category: type[Warning]) -> None:
-        """Note a warning naming the source and line (issued when reading ends)."""
+    def warn(
+        self, message: str, line: int | None, category: type[Warning], *, deferred: bool = False
+    ) -> None:
+        """Note a warning naming the source and line (issued when reading ends).
+
+        A ``deferred`` warning is about the mission read and is only issued when
+        the mission is built (not together with an error).
+        """
         where = f"{self.source}:{line}" if line is not None else self.source
-        self.notes.append((f"{where}: {message}", category))
+        (self.deferred if deferred else self.notes).append((f"{where}: {message}", category))
 
     # -- top level ----------------------------------------------------------------
 
@@ -365,6 +594,7 @@ class _ProblemReader:
         comments = self.read_comments()
         sections = self.read_define()
         self.read_objects(sections[":objects"])
+        self.init_node = sections[":init"]
         for item in sections[":init"].items[1:]:
             self.read_init_item(item)
         goals = self.read_goals(sections[":goal"])
@@ -426,6 +656,7 @@ class _ProblemReader:
         if len(node) != 2 or not isinstance(node.items[1], Symbol):
             raise self.syntax_error("expected (:domain NAME)", node)
         name = node.items[1].value
+        self.domain_name = name
         if name not in DOMAIN_NAMES.values():
             self.warn(
                 f"domain {node.items[1].text!r} is not one of the oil-platform domains "
@@ -573,6 +804,9 @@ class _ProblemReader:
                 self.ignored_objects[key] = _Ignored(
                     f"object {symbol.text!r} of type {type_name!r}", symbol.line
                 )
+                if symbol is names[0]:  # the group shares the type: all of it is ignored
+                    last = type_node if type_node is not None else names[-1]
+                    self.removals.append((symbol, last))
                 continue
             if type_name == _ASV and self.by_type[_ASV]:
                 raise self.unsupported(
@@ -657,6 +891,7 @@ class _ProblemReader:
             self.check_signature("predicate", predicate, signature, item, args)
         names, ignored = self.resolve(args, f"fact ({predicate_symbol.text} ...)")
         if ignored:
+            self.removals.append((item, item))
             return
         if signature is None:
             self.note_unknown(f"predicate {predicate_symbol.text!r}", predicate, item)
@@ -696,6 +931,7 @@ class _ProblemReader:
             self.check_signature("function", function, signature, term, args)
         names, ignored = self.resolve(args, f"fluent ({function_symbol.text} ...)")
         if ignored:
+            self.removals.append((item, item))
             return
         if signature is None:
             self.note_unknown(f"function {function_symbol.text!r}", function, item)
@@ -714,6 +950,7 @@ class _ProblemReader:
     def note_unknown(self, what: str, key: str, item: SList) -> None:
         record = self.unknown_symbols.setdefault(key, _Ignored(what, item.line))
         record.count += 1
+        self.removals.append((item, item))
 
     def report_ignored(self) -> None:
         for record in self.ignored_objects.values():
@@ -850,10 +1087,17 @@ class _ProblemReader:
             waypoints = [
                 Waypoint(w.name, coordinates[w.name][0], coordinates[w.name][1]) for w in waypoints
             ]
-        constants = self.build_constants()
+        symmetric = self.distances_symmetric(distance_table, [w.name for w in waypoints])
         self.check_goals(goals, observation_points, centre)
+        constants = self.build_constants()
         total = self.fluent("total-distance")
-        if total is not None and total.value != 0:
+        if total is None:
+            raise self.missing_fluent(
+                "(total-distance)",
+                "every navigation, refuel and exploration increases it, so none of them "
+                "could be applied; add (= (total-distance) 0)",
+            )
+        if total.value != 0:
             self.warn(
                 f"(total-distance) starts at {total.value!r}, not 0; a mission's "
                 "travelled distance starts at 0, the initial value is ignored",
@@ -875,10 +1119,49 @@ class _ProblemReader:
                 close_to=close_to,
                 can_act=can_act,
                 description=comments.description,
+                symmetric_distances=symmetric,
             )
         except MissionError as exc:
             raise self.mission_error(exc.message, head) from None
+        self.notes.extend(self.deferred)
         return self.restore_derived(mission, comments)
+
+    def distances_symmetric(
+        self, table: Mapping[tuple[str, str], float], waypoints: list[str]
+    ) -> bool:
+        """Whether ``table`` may be mirrored: every leg's reverse and every ``(w, w)`` given.
+
+        When not, the mission keeps PDDL's meaning (``symmetric_distances`` false:
+        only the given legs exist), and one-way distances are reported once.
+        """
+        one_way = sorted(
+            ((a, b) for (a, b) in table if a != b and (b, a) not in table),
+            key=lambda leg: self.fluents[("distance", leg)].node.line,
+        )
+        if one_way:
+            a, b = one_way[0]
+            shown = ", ".join(f"(distance {y} {x})" for x, y in one_way[:3])
+            more = f" and {len(one_way) - 3} more" if len(one_way) > 3 else ""
+            self.warn(
+                f"{len(one_way)} distance(s) are given in one direction only, so under PDDL "
+                f"the reverse legs are undefined ({shown}{more} not initialised); cpfleet "
+                "plans without those legs",
+                self.fluents[("distance", (a, b))].node.line,
+                CpfleetWarning,
+                deferred=True,
+            )
+        lacking = [w for w in self.build_docks() if w in waypoints and (w, w) not in table]
+        if table and lacking:
+            self.warn(
+                f"(distance {lacking[0]} {lacking[0]}) is not initialised"
+                + (f" (nor for docks {', '.join(lacking[1:])})" if lacking[1:] else "")
+                + ", so under PDDL no AUV can refuel from the dock itself; cpfleet plans "
+                "without that refuel",
+                self.init_node.line if self.init_node is not None else None,
+                CpfleetWarning,
+                deferred=True,
+            )
+        return not one_way and all((w, w) in table for w in waypoints)
 
     def build_waypoints(self, comments: _Comments) -> list[Waypoint]:
         result: list[Waypoint] = []
@@ -1148,27 +1431,56 @@ class _ProblemReader:
             table.setdefault(wp, fact)
         return {wp: fact.args[1] for wp, fact in table.items()}
 
-    def build_can_act(self) -> dict[str, frozenset[str]] | None:
+    def build_can_act(self) -> dict[str, frozenset[str]]:
+        """``{auv: waypoints}``; without any fact no AUV may act anywhere, as in PDDL."""
         facts = self.facts["rexrov_can_act"]
-        if not facts:
-            return None
+        if not facts and self.by_type[_ROV]:
+            self.warn(
+                "no (rexrov_can_act AUV WAYPOINT) fact: under PDDL no AUV may navigate "
+                "or act anywhere",
+                self.init_node.line if self.init_node is not None else None,
+                CpfleetWarning,
+                deferred=True,
+            )
         table: dict[str, set[str]] = {obj.name: set() for obj in self.by_type[_ROV]}
         for fact in facts:
             table[fact.args[0]].add(fact.args[1])
         return {auv: frozenset(wps) for auv, wps in table.items()}
 
     def build_constants(self) -> DomainConstants:
+        """The domain constants; a missing one is an error or a warned default (module doc)."""
         fields: dict[str, float] = {}
         for field_name, function in _CONSTANT_FLUENTS.items():
             value = self.fluent(function)
             if value is not None:
                 fields[field_name] = value.value
         if "circle_perimeter" not in fields:
+            raise self.missing_fluent(
+                "(circle-perimeter)",
+                "rexrov_explore_ob reads it, so no observation point could be explored; "
+                f"add (= (circle-perimeter) {DomainConstants().circle_perimeter!r}) "
+                "(the published value)",
+            )
+        missing = [f for f, function in CONSTANT_FUNCTIONS.items() if f not in fields]
+        if missing and self.domain_name == DOMAIN_NAMES["cpfleet"]:
+            first = CONSTANT_FUNCTIONS[missing[0]]
+            others = ", ".join(f"({CONSTANT_FUNCTIONS[f]})" for f in missing[1:])
+            raise self.missing_fluent(
+                f"({first})",
+                f"the actions of domain {DOMAIN_NAMES['cpfleet']} read it, so they could "
+                f"never be applied; add e.g. (= ({first}) "
+                f"{getattr(DomainConstants(), missing[0])!r}), the published value"
+                + (f" (also missing: {others})" if others else ""),
+            )
+        if missing and self.domain_name != DOMAIN_NAMES["icaps2019"]:
             self.warn(
-                "(circle-perimeter) is not initialised; using the published value "
-                f"{DomainConstants().circle_perimeter!r}",
-                None,
+                "domain constants not initialised, using the published values: "
+                + ", ".join(f"({CONSTANT_FUNCTIONS[f]})" for f in missing)
+                + f" (a plan is still checked against this file, which domain "
+                f"{DOMAIN_NAMES['cpfleet']} needs them in)",
+                self.init_node.line if self.init_node is not None else None,
                 CpfleetWarning,
+                deferred=True,
             )
         try:
             return DomainConstants(**fields)
@@ -1204,10 +1516,10 @@ class _ProblemReader:
     def restore_derived(self, mission: Mission, comments: _Comments) -> Mission:
         """Turn fact families the writer derived from defaults back into ``None``."""
         if "distance" in comments.derived and comments.coordinates:
-            candidate = mission.replace(distance_table=None)
+            candidate = mission.replace(distance_table=None, symmetric_distances=True)
             table = mission.distance_table or {}
             names = mission.waypoint_names
-            pairs = {(a, b) for a in names for b in names if a != b}
+            pairs = {(a, b) for a in names for b in names}  # (w, w) included
             try:
                 derived = pairs <= table.keys() and all(
                     d == candidate.distance(a, b) for (a, b), d in table.items()

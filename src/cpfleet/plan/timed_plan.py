@@ -249,8 +249,10 @@ class TimedPlan:
     def write(
         self, path: str | Path, decimals: int | None = None, header: Sequence[str] = ()
     ) -> None:
-        """Write the plan to ``path`` (see :meth:`to_text`)."""
-        Path(path).write_text(self.to_text(decimals, header), encoding="utf-8")
+        """Write the plan to ``path`` atomically (see :meth:`to_text`, :mod:`cpfleet.files`)."""
+        from cpfleet.files import write_text_atomic
+
+        write_text_atomic(path, self.to_text(decimals, header))
 
 
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"

@@ -21,6 +21,13 @@
 5. **Balance**: groups move from the AUV with the largest estimated workload
    (visit durations + a nearest-neighbour tour + refuel stops from the energy
    used) to another capable AUV while that lowers the largest workload.
+6. **A store to send**: a data goal needs a send, and a send an exactly full
+   store.  When no AUV that may act at the transmission centre can fill its
+   image or sample store with the groups it was given, the fewest groups
+   (nearest first) that let one do so move to it from the other AUVs.
+   Without this step an allocation could be infeasible for the data goal
+   alone, which ``ga`` mode would then report as "no plan within the
+   allocation" although the mission has plans.
 
 Everything is deterministic for a given ``seed``.
 """
@@ -216,6 +223,9 @@ def allocate(instance: PlanningInstance, *, seed: int = 0, balance: bool = True)
     if balance and len(usable) > 1:
         _balance(instance, result)
 
+    # step 6: some AUV able to send can fill a store
+    _fill_a_store(instance, result)
+
     workloads = {a: estimate_workload(instance, a, result[a]) for a in names}
     return Allocation({a: tuple(sorted(result[a])) for a in names}, unassigned, workloads)
 
@@ -283,6 +293,91 @@ def _feed_idle(instance: PlanningInstance, result: dict[str, list[int]], seed: i
             fed = True
         if not fed:
             return
+
+
+def _store_sums(level: int, units: list[int], capacity: int) -> set[int]:
+    """Store levels reachable from ``level`` by adding some of ``units`` (at most ``capacity``)."""
+    sums = {level}
+    for u in units:
+        if u:
+            sums |= {s + u for s in sums if s + u <= capacity}
+    return sums
+
+
+def _fill_a_store(instance: PlanningInstance, result: dict[str, list[int]]) -> None:
+    """Step 6: move the fewest groups that let some sender fill a store exactly.
+
+    A store of capacity ``C`` at level ``l_0`` is full after the visits of a
+    subset of the AUV's groups whose units sum to ``C - l_0``.  Nothing moves
+    when some AUV able to send can already do so, or when none can even with
+    every group it may perform (the diagnosis reports that).
+    """
+    if not instance.needs_transmission or instance.transmission_centre is None:
+        return
+    senders = [a.name for a in instance.auvs if instance.can_transmit(a.name)]
+
+    def units(auv: str, groups: list[int], attr: str) -> list[int]:
+        return [getattr(o, attr) for g in groups if (o := instance.option(auv, g)) is not None]
+
+    def levels(auv: str) -> tuple[tuple[str, int, int], ...]:
+        v = instance.mission.auv(auv)
+        return (
+            ("image_units", v.initial_image_data, v.image_capacity),
+            ("sample_units", v.initial_sample_data, v.sample_capacity),
+        )
+
+    for auv in senders:
+        for attr, level, cap in levels(auv):
+            if cap in _store_sums(level, units(auv, result[auv], attr), cap):
+                return
+    best: tuple[int, float, str, tuple[int, ...]] | None = None
+    for auv in senders:
+        centre = _centre(instance, auv, result[auv])
+        foreign = [
+            g
+            for other, gs in result.items()
+            if other != auv
+            for g in gs
+            if instance.option(auv, g) is not None
+        ]
+        foreign.sort(
+            key=lambda g: (
+                float(np.hypot(*(np.array(_xy(instance, instance.groups[g].waypoint)) - centre))),
+                g,
+            )
+        )
+        for attr, level, cap in levels(auv):
+            # fewest moved groups reaching each level, own groups first (free)
+            reach: dict[int, tuple[int, ...]] = dict.fromkeys(
+                _store_sums(level, units(auv, result[auv], attr), cap), ()
+            )
+            for g in foreign:
+                option = instance.option(auv, g)
+                assert option is not None
+                u = getattr(option, attr)
+                if not u:
+                    continue
+                for s, moved in list(reach.items()):
+                    t = s + u
+                    if t <= cap and (t not in reach or len(moved) + 1 < len(reach[t])):
+                        reach[t] = (*moved, g)
+            if cap not in reach:
+                continue
+            moved = reach[cap]
+            spread = sum(
+                float(np.hypot(*(np.array(_xy(instance, instance.groups[g].waypoint)) - centre)))
+                for g in moved
+            )
+            key = (len(moved), spread, auv, moved)
+            if best is None or key < best:
+                best = key
+    if best is None:
+        return
+    _, _, auv, moved = best
+    for other in result:
+        if other != auv:
+            result[other] = [g for g in result[other] if g not in moved]
+    result[auv].extend(moved)
 
 
 def _balance(instance: PlanningInstance, result: dict[str, list[int]]) -> None:

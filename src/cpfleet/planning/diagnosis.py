@@ -6,6 +6,9 @@ transmissions), so a solver need not run.
 
 * a visit group no AUV can perform (capability, ``rexrov_can_act``, undefined
   capture fluent): :attr:`PlanningInstance.unassignable`;
+* a visit group whose waypoint no capable AUV has a path to: no chain of
+  legs of the distance table (and of refuels, which carry an AUV to its dock)
+  leads from its start there (kind ``"no_path"``);
 * a visit group no capable AUV can reach with its battery: neither from its
   start with its initial energy nor from any dock it can refuel at with a full
   battery, with
@@ -30,17 +33,42 @@ transmissions), so a solver need not run.
 * no ASV (or no dock) while the fleet's energy cannot cover the least energy
   the goals need: ``sum_a e0_a < sum_g min_a energy_used(g) + sum_w min_{a,u} d(u, w) rate_a``
   (every goal waypoint no AUV starts at is entered by a navigation).
+
+Reporting
+---------
+Many visit groups often fail for one cause (every battery empty strands every
+AUV, whatever the goal).  :attr:`Diagnosis.reason` therefore gives one line
+per distinct cause, naming how many visit groups it concerns and the first
+few, and is capped at :data:`REASON_LIMIT` characters;
+:attr:`Diagnosis.findings` keeps every finding (``cpfleet.solve`` puts them in
+:attr:`cpfleet.result.Result.findings` and its JSON report).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import Any
 
 from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, VisitGroup
 
-__all__ = ["Diagnosis", "Finding", "diagnose", "stranded_reason"]
+__all__ = [
+    "REASON_LIMIT",
+    "Diagnosis",
+    "Finding",
+    "diagnose",
+    "reachable_waypoints",
+    "stranded_reason",
+]
+
+#: Most characters of :attr:`Diagnosis.reason` (the full list is :attr:`Diagnosis.findings`).
+REASON_LIMIT = 1200
+
+#: Visit groups a grouped line of :attr:`Diagnosis.reason` names before "and N more".
+_NAMED_GROUPS = 3
+
+_SUBJECT = "{subject}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -50,20 +78,46 @@ class Finding:
     Attributes
     ----------
     kind
-        A short tag (``"unassignable"``, ``"unreachable"``, ``"stranded"``, ``"data"``,
-        ``"energy"``).
+        A short tag (``"unassignable"``, ``"no_path"``, ``"unreachable"``,
+        ``"stranded"``, ``"data"``, ``"energy"``).
     message
         A sentence naming the goal, vehicle and numbers.
     definite
         Whether the finding proves the mission has no plan.
     groups
         Visit groups concerned.
+    template, subject, cause
+        How findings of one cause are grouped: ``message`` is ``template``
+        with ``{subject}`` replaced by ``subject`` (the visit group), then
+        ``": "`` and ``cause``.  Findings with equal ``kind``, ``template``
+        and ``cause`` share one line of :attr:`Diagnosis.reason`.  Empty for
+        a finding that is not grouped.
     """
 
     kind: str
     message: str
     definite: bool = True
     groups: tuple[int, ...] = ()
+    template: str = ""
+    subject: str = ""
+    cause: str = ""
+
+    @classmethod
+    def about(
+        cls, kind: str, template: str, subject: str, cause: str, groups: tuple[int, ...]
+    ) -> Finding:
+        """A groupable finding: ``template`` (with ``{subject}``) about ``subject``, ``cause``."""
+        message = f"{template.replace(_SUBJECT, subject)}: {cause}"
+        return cls(kind, message, True, groups, template, subject, cause)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready record: kind, message, definite, groups."""
+        return {
+            "kind": self.kind,
+            "message": self.message,
+            "definite": self.definite,
+            "groups": list(self.groups),
+        }
 
 
 @dataclass(frozen=True)
@@ -79,9 +133,69 @@ class Diagnosis:
 
     @property
     def reason(self) -> str | None:
-        """The definite findings as one text (``None`` when there is none)."""
-        msgs = [f.message for f in self.findings if f.definite]
-        return "; ".join(msgs) if msgs else None
+        """The definite findings, one line per distinct cause (``None`` when there is none).
+
+        Findings of one cause (equal kind, template and cause) share a line
+        that counts the visit groups and names the first few; a cause shown
+        on an earlier line is not repeated.  The text is capped at
+        :data:`REASON_LIMIT` characters, ending with how many lines and
+        findings were left out (:attr:`findings` has them all).
+        """
+        definite = [f for f in self.findings if f.definite]
+        if not definite:
+            return None
+        order: list[tuple[str, str, str]] = []
+        grouped: dict[tuple[str, str, str], list[Finding]] = {}
+        for f in definite:
+            key = (f.kind, f.template, f.cause) if f.template else (f.kind, f.message, "")
+            if key not in grouped:
+                order.append(key)
+                grouped[key] = []
+            grouped[key].append(f)
+        lines: list[str] = []
+        shown: set[str] = set()
+        for key in order:
+            same = grouped[key]
+            first = same[0]
+            if not first.template:
+                lines.append(first.message)
+                continue
+            head = first.template.replace(_SUBJECT, _subjects([f.subject for f in same]))
+            cause = "the cause given above" if first.cause in shown else first.cause
+            shown.add(first.cause)
+            lines.append(f"{head}: {cause}")
+        return _capped(lines, len(definite))
+
+
+def _subjects(names: list[str]) -> str:
+    """``ob_1[explore]``, or ``3 visit groups (a, b and c)``, or ``12 ... (a, b, c and 9 more)``."""
+    if len(names) == 1:
+        return names[0]
+    if len(names) <= _NAMED_GROUPS + 1:
+        listed = f"{', '.join(names[:-1])} and {names[-1]}"
+    else:
+        listed = f"{', '.join(names[:_NAMED_GROUPS])} and {len(names) - _NAMED_GROUPS} more"
+    return f"any of {len(names)} visit groups ({listed})"
+
+
+def _capped(lines: list[str], findings: int) -> str:
+    """``lines`` joined by newlines, at most :data:`REASON_LIMIT` characters in all."""
+    text = "\n".join(lines)
+    if len(text) <= REASON_LIMIT:
+        return text
+    kept: list[str] = []
+    size = 0
+    budget = REASON_LIMIT - 120  # room for the closing note
+    for line in lines:
+        if size + len(line) + 1 > budget:
+            if not kept:
+                kept.append(line[: max(budget - 3, 0)].rstrip() + "...")
+            break
+        kept.append(line)
+        size += len(line) + 1
+    left = len(lines) - len(kept)
+    note = f"... and {left} more cause{'s' if left != 1 else ''}" if left else "... (shortened)"
+    return "\n".join(kept) + f'\n{note} (all {findings} findings: the report\'s "findings")'
 
 
 def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
@@ -223,48 +337,109 @@ def _reachable(
     )
 
 
+def reachable_waypoints(instance: PlanningInstance, auv: str) -> frozenset[str]:
+    """The waypoints a route of ``auv`` can ever be at, whatever its battery.
+
+    Its start, and every waypoint a chain of navigations
+    (:meth:`PlanningInstance.can_navigate`) and refuels (which carry it to
+    :meth:`PlanningInstance.refuel_dock`) leads to from there.
+    """
+    names = instance.mission.waypoint_names
+    start = instance.mission.auv(auv).start
+    seen = {start}
+    todo = [start]
+    while todo:
+        here = todo.pop()
+        nexts = [w for w in names if w not in seen and instance.can_navigate(auv, here, w)]
+        dock = instance.refuel_dock(auv, here)
+        if dock is not None and dock not in seen:
+            nexts.append(dock)
+        for w in nexts:
+            if w not in seen:
+                seen.add(w)
+                todo.append(w)
+    return frozenset(seen)
+
+
+def _no_path(
+    instance: PlanningInstance, auv: str, group: VisitGroup, reach: frozenset[str]
+) -> str | None:
+    """Why no route of ``auv`` can get to ``group``'s waypoint (``None`` when one can).
+
+    ``reach`` is :func:`reachable_waypoints` of the AUV.  A visit that must
+    navigate in (an exploration) needs a navigation into the waypoint from a
+    reachable waypoint; any other visit needs the waypoint reachable.
+    """
+    option = instance.option(auv, group.index)
+    assert option is not None
+    wp = group.waypoint
+    start = instance.mission.auv(auv).start
+    if option.must_navigate_in:
+        if any(u != wp and instance.can_navigate(auv, u, wp) for u in reach):
+            return None
+    elif wp in reach:
+        return None
+    names = instance.mission.waypoint_names
+    into = [u for u in names if u != wp and instance.can_navigate(auv, u, wp)]
+    if not into:
+        return f"{auv} has no path to {wp}: the mission has no leg into {wp} it may take"
+    return (
+        f"{auv} has no path from its start {start} to {wp}: no chain of legs and refuels leads "
+        f"to {', '.join(into[:3])}{' or another waypoint' if len(into) > 3 else ''} with a leg "
+        f"into {wp}"
+    )
+
+
 def diagnose(instance: PlanningInstance) -> Diagnosis:
     """Sound infeasibility tests on ``instance`` (see the module docstring)."""
     findings: list[Finding] = []
     mission = instance.mission
     for group, why in instance.unassignable:
         findings.append(
-            Finding(
+            Finding.about(
                 "unassignable",
-                f"no AUV can perform {group.name} ({', '.join(g.kind.value for g in group.goals)} "
-                f"at {group.waypoint}): {why}",
-                groups=(group.index,),
+                "no AUV can perform {subject}",
+                f"{group.name} ({', '.join(g.kind.value for g in group.goals)} at "
+                f"{group.waypoint})",
+                why,
+                (group.index,),
             )
         )
     stranded = {a.name: stranded_reason(instance, a.name) for a in instance.auvs}
+    reach: dict[str, frozenset[str]] = {}
     for group in instance.groups:
         candidates = instance.candidates(group.index)
         if not candidates:
             continue
-        reasons = []
+        causes: list[tuple[str, str]] = []
         for auv in candidates:
+            if auv not in reach:
+                reach[auv] = reachable_waypoints(instance, auv)
+            lost = _no_path(instance, auv, group, reach[auv])
+            if lost is not None:
+                causes.append(("no_path", lost))
+                continue
             ok, why = _reachable(instance, auv, group, stranded[auv])
             if ok:
                 break
-            reasons.append(why)
+            causes.append(("stranded" if why in stranded.values() else "unreachable", why))
         else:
-            if all(why in stranded.values() for why in reasons):
-                findings.append(
-                    Finding(
-                        "stranded",
-                        f"every AUV able to perform {group.name} is stranded: {'; '.join(reasons)}",
-                        groups=(group.index,),
-                    )
+            kinds = {kind for kind, _ in causes}
+            cause = "; ".join(why for _, why in causes)
+            if kinds == {"stranded"}:
+                kind, template = "stranded", "every AUV able to perform {subject} is stranded"
+            elif kinds == {"no_path"}:
+                kind = "no_path"
+                template = "no AUV able to perform {subject} has a path to its waypoint"
+            elif "unreachable" in kinds:
+                kind = "unreachable"
+                template = (
+                    "no AUV can reach {subject} and perform it with its battery, even from "
+                    "a dock with a full charge"
                 )
-                continue
-            findings.append(
-                Finding(
-                    "unreachable",
-                    f"no AUV can reach {group.name} and perform it with its battery, even from "
-                    f"a dock with a full charge: {'; '.join(reasons)}",
-                    groups=(group.index,),
-                )
-            )
+            else:  # stranded or without a path
+                kind, template = "unreachable", "no AUV can get to {subject} and perform it"
+            findings.append(Finding.about(kind, template, group.name, cause, (group.index,)))
 
     if instance.needs_transmission:
         findings.extend(_data_findings(instance))
@@ -330,10 +505,12 @@ def _data_findings(instance: PlanningInstance) -> list[Finding]:
     stuck = {a: why for a in senders if (why := stranded_reason(instance, a)) is not None}
     if len(stuck) == len(senders):
         return [
-            Finding(
+            Finding.about(
                 "data",
-                "the data goal needs a send, and every AUV that may act at the TC is stranded: "
-                + "; ".join(stuck.values()),
+                "the data goal needs a send, and every AUV that may act at the TC is stranded",
+                "",
+                "; ".join(stuck.values()),
+                (),
             )
         ]
     senders = [a for a in senders if a not in stuck]

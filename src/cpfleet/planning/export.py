@@ -295,12 +295,14 @@ def export_schedule(
         assert mission.asv is not None
         origin = mission.asv.start if asv_position is None else asv_position
         if origin != dock:
-            return [(origin, dock, instance.asv_nav_duration(origin, dock))]
-        via = instance.redeploy_waypoint(dock)
-        return [
-            (dock, via, instance.asv_nav_duration(dock, via)),
-            (via, dock, instance.asv_nav_duration(via, dock)),
-        ]
+            legs = [(origin, dock)]
+        else:
+            via = instance.redeploy_waypoint(dock)
+            legs = [(dock, via), (via, dock)]
+        for a, b in legs:
+            if not mission.has_distance(a, b):  # e.g. a distance the problem gives one way
+                raise ScheduleError(f"the ASV cannot sail {a} -> {b}: no distance is defined")
+        return [(a, b, instance.asv_nav_duration(a, b)) for a, b in legs]
 
     def asv_arrival(dock: str) -> Fraction:
         t = asv_free

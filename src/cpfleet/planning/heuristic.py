@@ -78,10 +78,13 @@ from cpfleet.planning.instance import (
 )
 from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Schedule, Step
+from cpfleet.stopping import stop_requested
 
 __all__ = [
     "HeuristicError",
     "HeuristicResult",
+    "RoutePlanner",
+    "StationPlan",
     "construct_schedule",
     "hint_schedule",
     "order_visits",
@@ -115,6 +118,12 @@ class HeuristicResult:
     budget_exhausted
         Whether the time budget ran out before the construction ended (the
         rest was then planned with the first candidate order only).
+    programmes
+        Station programmes run (one per candidate order or repair trial).
+    legs
+        Navigation legs computed (each ordered pair of waypoints at most once
+        per AUV, then cached).  With ``programmes``, the construction's work,
+        independent of the machine's speed.
     """
 
     schedule: Schedule
@@ -122,6 +131,8 @@ class HeuristicResult:
     seconds: float
     moved: tuple[int, ...] = ()
     budget_exhausted: bool = False
+    programmes: int = 0
+    legs: int = 0
 
 
 # ---------------------------------------------------------------------------
@@ -232,6 +243,7 @@ class _Search:
         self.instance = instance
         self.deadline = None if time_limit is None else time.perf_counter() + time_limit
         self.exhausted = False
+        self.programmes = 0
         self._vehicles: dict[str, _Vehicle] = {}
         self._routes: dict[tuple[str, frozenset[int], bool, tuple[int, ...]], _Route | None] = {}
 
@@ -245,7 +257,7 @@ class _Search:
     def expired(self) -> bool:
         if self.exhausted:
             return True
-        if self.deadline is not None and time.perf_counter() > self.deadline:
+        if (self.deadline is not None and time.perf_counter() > self.deadline) or stop_requested():
             self.exhausted = True
         return self.exhausted
 
@@ -835,6 +847,7 @@ def _reorder(
     instance = search.instance
     vehicle = search.vehicle(auv)
     outcome = _station_programme(instance, vehicle, order, must_send)
+    search.programmes += 1
     current = list(order)
     n = len(current)
     tt = vehicle.travel_time
@@ -869,6 +882,7 @@ def _reorder(
                 continue
             resume = (at, outcome.layers) if len(outcome.layers) > at else None
             result = _station_programme(instance, vehicle, trial, must_send, resume)
+            search.programmes += 1
             if result.route is not None:
                 if evaluate_route(instance, auv, result.route[0]).feasible:
                     return result.route
@@ -911,6 +925,7 @@ def _plan_route(
         orders = _candidate_orders(search, auv, groups, preferred) if groups else [[]]
         for order in orders:
             found = _insert_stations(instance, vehicle, order, must_send)
+            search.programmes += 1
             if found is not None:
                 steps, estimate = found
                 if evaluate_route(instance, auv, steps).feasible and (
@@ -1037,6 +1052,8 @@ def construct_schedule(
         seconds=time.perf_counter() - t0,
         moved=tuple(moved),
         budget_exhausted=search.exhausted,
+        programmes=search.programmes,
+        legs=sum(len(v._leg) for v in search._vehicles.values()),
     )
 
 
@@ -1287,3 +1304,125 @@ def hint_schedule(instance: PlanningInstance, hint: TimedPlan | Schedule) -> Sch
         used.add(g)
         trail.append(Step.goal(g, instance.groups[g].waypoint))
     return Schedule({a: tuple(r) for a, r in routes.items()})
+
+
+# ---------------------------------------------------------------------------
+# public access to one AUV's station programme (for improvement stages)
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class StationPlan:
+    """What the refuel/send programme gives one visit order (:meth:`RoutePlanner.stations`).
+
+    Attributes
+    ----------
+    groups
+        The visit order (group indices).
+    must_send
+        Whether the route had to transmit at least once.
+    steps
+        The route: the visits with the refuel and transmission steps the
+        programme inserted; ``None`` when no route fits the order.  Found in
+        floating point: check it with :func:`~cpfleet.planning.routes.evaluate_route`.
+    estimate
+        Its duration in floating point, without waits for the ASV or the
+        channel (``inf`` when no route fits).
+    failed
+        Position of the first visit no state could perform (``len(groups)``
+        when only the final send was missing); ``-1`` on success.
+    """
+
+    groups: tuple[int, ...]
+    must_send: bool
+    steps: tuple[Step, ...] | None
+    estimate: float
+    failed: int
+    _layers: list[list[_State]]
+
+    def resumable(self, shared: int) -> bool:
+        """Whether an order sharing its first ``shared`` visits with this one can resume."""
+        return 0 < shared < len(self._layers)
+
+
+class RoutePlanner:
+    """The station programme of one AUV (the heuristic's step 2), with its leg caches.
+
+    A planner keeps the AUV's floating-point travel data between calls, so
+    that an improvement stage can re-plan many visit orders cheaply.
+
+    Parameters
+    ----------
+    instance
+        The compiled mission.
+    auv
+        The AUV's name.
+    """
+
+    def __init__(self, instance: PlanningInstance, auv: str) -> None:
+        self.instance = instance
+        self.auv = auv
+        self._vehicle = _Vehicle(instance, auv)
+
+    @property
+    def start(self) -> str:
+        """The AUV's start waypoint."""
+        return self._vehicle.start
+
+    def travel_time(self, a: str, b: str) -> float:
+        """Navigation time ``a -> b`` plus one separation (``1e12`` when impossible)."""
+        return self._vehicle.travel_time(a, b)
+
+    def _options(self, groups: Sequence[int]) -> list[VisitOption]:
+        out = []
+        for g in groups:
+            o = self.instance.option(self.auv, g)
+            if o is None:
+                raise ValueError(f"{self.auv} cannot perform visit group {g}")
+            out.append(o)
+        return out
+
+    def stations(
+        self,
+        groups: Sequence[int],
+        must_send: bool,
+        *,
+        resume: StationPlan | None = None,
+        shared: int = 0,
+    ) -> StationPlan:
+        """Insert the refuel and transmission steps into the visit order ``groups``.
+
+        Parameters
+        ----------
+        groups
+            Visit groups in order; each must have an option for the AUV.
+        must_send
+            Whether the route must transmit at least once (the data goal).
+        resume, shared
+            A plan of an order with the same first ``shared`` visits (and the
+            same ``must_send``): the programme restarts from its states at
+            that gap instead of from the AUV's start (same result, less work).
+
+        Returns
+        -------
+        StationPlan
+            The route, or the position where the order failed.
+        """
+        order = self._options(groups)
+        restart = None
+        if (
+            resume is not None
+            and resume.must_send == must_send
+            and resume.resumable(shared)
+            and resume.groups[:shared] == tuple(groups[:shared])
+        ):
+            restart = (shared, resume._layers)
+        outcome = _station_programme(self.instance, self._vehicle, order, must_send, restart)
+        steps, estimate = outcome.route if outcome.route is not None else (None, float("inf"))
+        return StationPlan(
+            tuple(groups), must_send, steps, estimate, outcome.failed, outcome.layers
+        )
+
+    def improve_order(self, groups: Sequence[int]) -> list[int]:
+        """``groups`` improved by 2-opt and or-opt on travel times (the heuristic's step 1)."""
+        return [o.group.index for o in _improve(self._vehicle, self._options(groups))]

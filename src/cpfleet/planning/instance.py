@@ -343,7 +343,10 @@ class PlanningInstance:
         if (
             dock is not None
             and self.refuel_sails_first(auv, waypoint, dock)
-            and self.mission.refuel_dock(dock) != dock
+            and (
+                self.mission.refuel_dock(dock) != dock
+                or not self.mission.has_distance(dock, dock)  # a one-way PDDL table
+            )
         ):
             dock = None  # the AUV could sail to the dock, but not refuel from there
         memo[key] = dock

@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from cpfleet.files import atomic_output
 from cpfleet.mission import Mission
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.plotting._common import ACTION_COLOURS, auv_colours
@@ -106,7 +107,8 @@ def save_solution_plots(
 
     def save(fig: Figure, name: str) -> None:
         path = out_dir / f"{mission.name}_{name}.{fmt}"
-        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=fmt)
         written.append(path)
 
     fig = Figure(figsize=(8.0, 7.0))

@@ -160,7 +160,7 @@ def default_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
     The request's hint (the rest of the old plan) is passed to
     ``cpfleet.solve`` as its warm start.
     """
-    from cpfleet.solve import solve
+    from cpfleet.pipeline import solve
 
     result = solve(
         mission,

@@ -388,4 +388,7 @@ class ExecutionReport:
         return json.dumps(self.to_dict(**kwargs), indent=2) + "\n"
 
     def write_json(self, path: str | Path, **kwargs: bool) -> None:
-        Path(path).write_text(self.to_json(**kwargs), encoding="utf-8")
+        """Write :meth:`to_json` to ``path`` atomically (see :mod:`cpfleet.files`)."""
+        from cpfleet.files import write_text_atomic
+
+        write_text_atomic(path, self.to_json(**kwargs))

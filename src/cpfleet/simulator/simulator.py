@@ -10,15 +10,24 @@ Both accept the disturbances of :mod:`cpfleet.simulator.disturbances`: a sea
 current ``(u, v)`` in m/s, a seed (which turns on the default random
 :class:`~cpfleet.simulator.disturbances.Perturbation` unless one is given), and
 faults (objects or their text form, e.g. ``"battery:rexrov1:2@300"``).
+
+Both take the mission as a :class:`~cpfleet.mission.Mission` or as what
+:func:`cpfleet.loading.load_mission` resolves (a preset name, a ``.json`` or
+``.pddl`` file), and the plan as a :class:`~cpfleet.plan.timed_plan.TimedPlan`
+or the path of a plan file (read with
+:func:`~cpfleet.plan.timed_plan.read_plan`).  A seed is an integer in
+``[0, MAX_SEED]`` (:data:`cpfleet.pipeline.MAX_SEED`: it also seeds the planner).
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 
 from cpfleet.exceptions import CpfleetError
 from cpfleet.mission import Mission
-from cpfleet.plan.timed_plan import TimedPlan
+from cpfleet.plan.timed_plan import TimedPlan, read_plan
 from cpfleet.simulator.config import DEFAULT_STEP, SimulationConfig
 from cpfleet.simulator.dispatcher import Dispatcher, ReplanPolicy
 from cpfleet.simulator.disturbances import (
@@ -31,10 +40,54 @@ from cpfleet.simulator.disturbances import (
 from cpfleet.simulator.replanning import Planner, PlanRequest, default_planner
 from cpfleet.simulator.report import ExecutionReport, SimulationResult
 
-__all__ = ["CurrentLike", "FaultLike", "execute", "make_disturbances", "simulate"]
+__all__ = [
+    "CurrentLike",
+    "FaultLike",
+    "MissionLike",
+    "PlanLike",
+    "execute",
+    "make_disturbances",
+    "simulate",
+]
 
 CurrentLike = SeaCurrent | tuple[float, float] | Sequence[float]
 FaultLike = Fault | str
+MissionLike = Mission | str | os.PathLike[str]
+PlanLike = TimedPlan | str | os.PathLike[str]
+
+
+def _mission_argument(value: object) -> Mission:
+    """The mission ``value`` is or names: a preset name or a mission file path."""
+    if isinstance(value, Mission):
+        return value
+    if isinstance(value, str | os.PathLike):
+        from cpfleet.loading import load_mission
+
+        return load_mission(value if isinstance(value, str) else Path(value))
+    raise TypeError(
+        "mission must be a cpfleet.mission.Mission, a preset name or the path of a .json or "
+        f".pddl mission file, got {type(value).__name__} {value!r}"[:300]
+    )
+
+
+def _plan_argument(value: object) -> TimedPlan:
+    """The plan ``value`` is or names: a :class:`TimedPlan` or a plan file path."""
+    if isinstance(value, TimedPlan):
+        return value
+    if isinstance(value, str | os.PathLike):
+        return read_plan(value if isinstance(value, str) else Path(value))
+    raise TypeError(
+        "plan must be a cpfleet.plan.timed_plan.TimedPlan or the path of a timed-plan file, "
+        f"got {type(value).__name__} {value!r}"[:300]
+    )
+
+
+def _seed_argument(seed: object) -> int | None:
+    if seed is None:
+        return None
+    from cpfleet.pipeline import check_seed
+
+    return check_seed(seed)
 
 
 def make_disturbances(
@@ -50,8 +103,10 @@ def make_disturbances(
     Raises
     ------
     CpfleetInputError
-        On a current that is not two finite numbers or a malformed fault.
+        On a current that is not two finite numbers, a malformed fault, or a
+        seed that is not an integer in ``[0, MAX_SEED]``.
     """
+    seed = _seed_argument(seed)
     if isinstance(current, SeaCurrent):
         sea = current
     else:
@@ -78,8 +133,8 @@ def _config(config: SimulationConfig | None, step: float | None) -> SimulationCo
 
 
 def simulate(
-    mission: Mission,
-    plan: TimedPlan,
+    mission: MissionLike,
+    plan: PlanLike,
     *,
     current: CurrentLike = (0.0, 0.0),
     seed: int | None = None,
@@ -93,13 +148,15 @@ def simulate(
     Parameters
     ----------
     mission
-        The mission the plan was made for.
+        The mission the plan was made for, or a preset name or mission file
+        path (see the module docstring).
     plan
-        The timed plan.
+        The timed plan, or the path of a timed-plan file.
     current
         Sea current ``(u, v)`` in m/s.
     seed
-        Seed of the random perturbation (``None``: deterministic).
+        Seed of the random perturbation (``None``: deterministic), an integer
+        in ``[0, MAX_SEED]``.
     faults
         Injected faults.
     step
@@ -117,18 +174,23 @@ def simulate(
     Raises
     ------
     CpfleetInputError
-        When the plan does not fit the mission, or an argument is malformed.
+        When the plan does not fit the mission, an argument is malformed, or
+        a mission or plan file cannot be read.
+    TypeError
+        When ``mission`` or ``plan`` is of none of the accepted types.
     """
+    the_mission = _mission_argument(mission)
+    the_plan = _plan_argument(plan)
     dist = make_disturbances(current, faults, seed, perturbation)
     dispatcher = Dispatcher(
-        mission, plan, config=_config(config, step), disturbances=dist, replan=False
+        the_mission, the_plan, config=_config(config, step), disturbances=dist, replan=False
     )
     return dispatcher.run().simulation
 
 
 def execute(
-    mission: Mission,
-    plan: TimedPlan | None = None,
+    mission: MissionLike,
+    plan: PlanLike | None = None,
     *,
     replan: bool = True,
     current: CurrentLike = (0.0, 0.0),
@@ -147,10 +209,11 @@ def execute(
     Parameters
     ----------
     mission
-        The mission.
+        The mission, or a preset name or mission file path (see the module
+        docstring).
     plan
-        The plan to start with; ``None`` solves the mission first with
-        ``planner`` and ``time_limit``.
+        The plan to start with, or the path of a timed-plan file; ``None``
+        solves the mission first with ``planner`` and ``time_limit``.
     replan
         Whether to replan (``False``: execute and report, as :func:`simulate`).
     current, faults, seed, step, perturbation, config
@@ -176,19 +239,25 @@ def execute(
     CpfleetError
         When no plan is given and the planner finds none.
     CpfleetInputError
-        When the plan does not fit the mission, or an argument is malformed.
+        When the plan does not fit the mission, an argument is malformed (a
+        seed outside ``[0, MAX_SEED]``), or a mission or plan file cannot be read.
+    TypeError
+        When ``mission`` or ``plan`` is of none of the accepted types.
     """
+    seed = _seed_argument(seed)
+    the_mission = _mission_argument(mission)
+    the_plan = None if plan is None else _plan_argument(plan)
     chosen: Planner = planner if planner is not None else default_planner
     if policy is None:
         policy = ReplanPolicy(time_limit=time_limit, seed=seed or 0)
-    if plan is None:
-        plan = chosen(mission, PlanRequest(time_limit, seed or 0, policy.workers))
-        if plan is None:
-            raise CpfleetError(f"the planner found no plan for mission {mission.name!r}")
+    if the_plan is None:
+        the_plan = chosen(the_mission, PlanRequest(time_limit, seed or 0, policy.workers))
+        if the_plan is None:
+            raise CpfleetError(f"the planner found no plan for mission {the_mission.name!r}")
     dist = make_disturbances(current, faults, seed, perturbation)
     dispatcher = Dispatcher(
-        mission,
-        plan,
+        the_mission,
+        the_plan,
         config=_config(config, step),
         disturbances=dist,
         replan=replan,

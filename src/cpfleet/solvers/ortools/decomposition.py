@@ -35,38 +35,16 @@ from cpfleet.planning.instance import PlanningInstance, StepKind
 from cpfleet.planning.schedule import Schedule, Step
 from cpfleet.solvers.ortools.assignment import assign_schedule, decode_solution, hint_pairs
 from cpfleet.solvers.ortools.bounds import CopyCounts, serial_horizon
+from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.solvers.ortools.model import BuiltModel, CpModelBuilder
 from cpfleet.solvers.ortools.network import build_network
 from cpfleet.solvers.ortools.variables import IntVar
 
-__all__ = ["SubResult", "configure", "run", "solve_subproblems"]
+__all__ = ["SubResult", "run", "solve_subproblems"]
 
 
 #: Constraint count above which presolve skips probing (it dominates on big models).
 LARGE_MODEL = 15_000
-
-
-def configure(
-    solver: cp_model.CpSolver, budget: float, seed: int, workers: int, deterministic: bool
-) -> None:
-    """Seed, workers and time limit.
-
-    A deterministic run uses one worker and counts CP-SAT's deterministic
-    time, with a wall-clock backstop of three times the budget.  (CP-SAT's
-    interleaved multi-worker search is deterministic too, but measured here it
-    keeps its batch running after a proof until the wall-clock backstop, even
-    on models solved in milliseconds, so it is not used.)
-    """
-    p = solver.parameters
-    p.random_seed = seed
-    budget = max(budget, 0.01)
-    if deterministic:
-        p.num_workers = 1
-        p.max_deterministic_time = budget
-        p.max_time_in_seconds = 3 * budget + 1
-    else:
-        p.num_workers = workers
-        p.max_time_in_seconds = budget
 
 
 def run(
@@ -84,14 +62,13 @@ def run(
     model.clear_hints()  # type: ignore[no-untyped-call]
     for var, value in pairs:
         model.add_hint(var, value)
-    solver = cp_model.CpSolver()
-    configure(solver, budget, seed, workers, deterministic)
+    solver = new_solver(budget, seed=seed, workers=workers, deterministic=deterministic)
     if len(model.proto.constraints) > LARGE_MODEL:
         # measured: probing in presolve took 20 of 30 s on a 44k-constraint model
         solver.parameters.cp_model_probing_level = 0
     if on_bound is not None:
         solver.best_bound_callback = on_bound
-    status = solver.solve(model, callback) if callback is not None else solver.solve(model)
+    status = run_solver(solver, model, callback)
     return solver, int(status)
 
 

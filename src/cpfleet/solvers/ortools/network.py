@@ -376,7 +376,7 @@ def energy_scale(instance: PlanningInstance, waypoints: Collection[str]) -> Ener
     wps = sorted(waypoints)
     for a in wps:
         for b in wps:
-            if a < b and mission.has_distance(a, b):
+            if a != b and mission.has_distance(a, b):  # both directions: a table may be one-way
                 dist_den = math.lcm(dist_den, instance.distance(a, b).denominator)
     rate_den = _denominators(to_fraction(v.consumption_rate) for v in mission.auvs)
     consts = [
@@ -408,7 +408,7 @@ def distance_factor(instance: PlanningInstance, waypoints: Collection[str]) -> i
     wps = sorted(waypoints)
     for a in wps:
         for b in wps:
-            if a < b and mission.has_distance(a, b):
+            if a != b and mission.has_distance(a, b):  # both directions: a table may be one-way
                 den = math.lcm(den, instance.distance(a, b).denominator)
                 if den > 10**6:
                     return 10**4

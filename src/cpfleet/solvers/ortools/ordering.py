@@ -38,6 +38,7 @@ from ortools.sat.python import cp_model
 from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import PlanningInstance, StepKind, VisitOption
 from cpfleet.planning.schedule import Step
+from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.solvers.ortools.relaxation import metric_closure
 
 __all__ = [
@@ -244,18 +245,8 @@ def _route_order(
             model.add_hint(send_i[j], int(j in flags and flags[j][1]))
             model.add_hint(send_s[j], int(j in flags and flags[j][2]))
 
-    solver = cp_model.CpSolver()
-    prm = solver.parameters
-    prm.random_seed = seed
-    budget = max(time_limit, 0.01)
-    if deterministic:
-        prm.num_workers = 1
-        prm.max_deterministic_time = budget
-        prm.max_time_in_seconds = 3 * budget + 1
-    else:
-        prm.num_workers = workers
-        prm.max_time_in_seconds = budget
-    status = solver.solve(model)
+    solver = new_solver(time_limit, seed=seed, workers=workers, deterministic=deterministic)
+    status = run_solver(solver, model)
     dtime = float(solver.deterministic_time)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return OrderResult(auv, (), (), None, False, dtime)

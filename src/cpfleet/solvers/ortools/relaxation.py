@@ -97,6 +97,7 @@ from ortools.sat.python import cp_model
 
 from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import PlanningInstance
+from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 
 __all__ = [
     "RelaxationBound",
@@ -218,14 +219,9 @@ def walk_bound(
                 cost.append((c, lit))
     model.add_circuit(arcs)
     model.minimize(sum(c * x for c, x in cost))
-    solver = cp_model.CpSolver()
-    p = solver.parameters
-    p.num_workers = 1
-    p.random_seed = seed
-    p.max_deterministic_time = max(time_limit, 0.01)
-    p.max_time_in_seconds = 3 * max(time_limit, 0.01) + 1
-    p.linearization_level = 2
-    status = solver.solve(model)
+    solver = new_solver(time_limit, seed=seed, deterministic=True)
+    solver.parameters.linearization_level = 2
+    status = run_solver(solver, model)
     dtime = float(solver.deterministic_time)
     if status == cp_model.INFEASIBLE:
         return None

@@ -38,7 +38,7 @@ Determinism
 With ``deterministic=True`` CP-SAT runs one worker and the time limit is
 counted in CP-SAT's *deterministic* time, so two runs with the same seed give
 the same schedule; a wall-clock backstop of three times the limit guards
-against a slow machine (see :func:`~cpfleet.solvers.ortools.decomposition.configure`
+against a slow machine (see :func:`~cpfleet.solvers.ortools.cpsat.new_solver`
 for why the interleaved multi-worker search is not used).
 """
 
@@ -75,6 +75,7 @@ from cpfleet.solvers.ortools.bounds import (
     serial_horizon,
 )
 from cpfleet.solvers.ortools.constraints import GATED_FAMILIES
+from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.solvers.ortools.decomposition import (
     combined_schedule,
     run,
@@ -90,6 +91,7 @@ from cpfleet.solvers.ortools.network import (
 from cpfleet.solvers.ortools.objective import minimise_distance
 from cpfleet.solvers.ortools.ordering import relaxed_orders
 from cpfleet.solvers.ortools.relaxation import relaxation_bound
+from cpfleet.stopping import stop_requested
 
 __all__ = [
     "CpOutcome",
@@ -412,21 +414,16 @@ def check_hint(
     assert assignment is not None
     for var, value in hint_pairs(assignment, built.network, built.variables):
         built.model.add_hint(var, value)
-    solver = cp_model.CpSolver()
+    solver = new_solver(time_limit)
     solver.parameters.fix_variables_to_their_hinted_value = True
-    solver.parameters.num_workers = 1
-    solver.parameters.max_time_in_seconds = time_limit
-    return str(solver.status_name(solver.solve(built.model)))
+    return str(solver.status_name(run_solver(solver, built.model)))
 
 
 def _diagnose(network: Network, budget: float, seed: int) -> str:
     """Families whose rules together make the model infeasible."""
     built = CpModelBuilder(network, diagnose=True).build()
-    solver = cp_model.CpSolver()
-    solver.parameters.num_workers = 1
-    solver.parameters.random_seed = seed
-    solver.parameters.max_time_in_seconds = max(budget, 0.1)
-    status = solver.solve(built.model)
+    solver = new_solver(max(budget, 0.1), seed=seed)
+    status = run_solver(solver, built.model)
     if status != cp_model.INFEASIBLE:
         return (
             "CP-SAT proved the model infeasible; the diagnosis could not single out "
@@ -664,6 +661,13 @@ def solve_cp(
             hint = improved
             notes.append("hint improved by the storage-aware routing relaxation")
 
+    if stop_requested():
+        return no_plan(
+            "unknown",
+            "CP-SAT not started: the solve was stopped",
+            relax.makespan,
+            {"notes": tuple(notes)},
+        )
     counts = copy_counts(instance, clean, hint)
     notes += list(counts.notes)
     arcs = estimated_arcs(clean, counts)
@@ -673,8 +677,10 @@ def solve_cp(
         # the model alone would eat the budget: leave the hint as the answer
         return no_plan(
             "unknown",
-            f"CP-SAT skipped: its model (about {arcs} arcs, {build_cost:.1f} s to build) "
-            f"does not fit in the {max(left, 0.0):.1f} s left; raise the time limit",
+            f"CP-SAT skipped: building its model (about {arcs} arcs) would take about "
+            f"{build_cost:.1f} s, more than the {BUILD_MAX_SHARE:.0%} of CP-SAT's "
+            f"{max(left, 0.0):.1f} s left that a build may use (the rest is for the search); "
+            "raise the time limit",
             relax.makespan,
             {"notes": tuple(notes)},
         )
@@ -822,7 +828,7 @@ def solve_cp(
     # phase 2: total distance at this makespan
     spent = wall(spent)
     remaining = time_limit - spent
-    if remaining > 0.05:
+    if remaining > 0.05 and not stop_requested():
         model = built.model
         all_vars = [
             model.get_int_var_from_proto_index(i) for i in range(len(model.proto.variables))

@@ -1,4 +1,4 @@
-"""``cpfleet.solve``: plan a mission end to end.
+"""``cpfleet.pipeline``: plan a mission end to end (:func:`solve`, also ``cpfleet.solve``).
 
 Pipeline
 --------
@@ -23,14 +23,17 @@ CP-SAT's bound and the bound of :func:`simple_lower_bound`.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
+import operator
 import os
 import time
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar, cast
 
 import numpy as np
 
@@ -47,13 +50,53 @@ from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
 from cpfleet.result import ProgressEvent, Result, Status, TracePoint
 from cpfleet.solvers.ortools import solve_cp
+from cpfleet.stopping import stop_on_signals
 
-__all__ = ["MODES", "domain_flavour", "simple_lower_bound", "solve"]
+__all__ = ["MAX_SEED", "MODES", "check_seed", "domain_flavour", "simple_lower_bound", "solve"]
 
 #: Solve modes: goal allocation first (the paper's GA), or CP-SAT over all AUVs.
 MODES = ("ga", "joint")
 
 Mode = Literal["ga", "joint"]
+
+#: Largest seed :func:`solve` accepts: CP-SAT's ``random_seed`` is a 32-bit
+#: signed integer (scikit-learn's k-means takes ``[0, 2**32 - 1]``).
+MAX_SEED = 2**31 - 1
+
+
+def check_seed(seed: object, field: str = "seed") -> int:
+    """``seed`` as an ``int`` when it is an integer in ``[0, MAX_SEED]``.
+
+    Raises
+    ------
+    CpfleetInputError
+        Otherwise, with ``field`` as the error's field.
+    """
+    if not isinstance(seed, bool):
+        try:
+            value = operator.index(seed)  # type: ignore[arg-type]
+        except TypeError:
+            pass
+        else:
+            if 0 <= value <= MAX_SEED:
+                return value
+    raise CpfleetInputError(
+        f"{field} must be an integer in [0, {MAX_SEED}] (2**31 - 1), got {seed!r}", field=field
+    )
+
+
+def _mission_argument(value: object) -> Mission:
+    """The mission ``value`` is or names (see the ``mission`` parameter of :func:`solve`)."""
+    if isinstance(value, Mission):
+        return value
+    if isinstance(value, str | os.PathLike):
+        from cpfleet.loading import load_mission
+
+        return load_mission(value if isinstance(value, str) else Path(value))
+    raise TypeError(
+        "mission must be a cpfleet.mission.Mission, a preset name or the path of a .json or "
+        f".pddl mission file, got {type(value).__name__} {value!r}"[:300]
+    )
 
 
 def domain_flavour(domain: str | Path) -> Literal["cpfleet", "icaps2019"]:
@@ -365,10 +408,85 @@ def _heuristic_candidates(
 
 
 # ---------------------------------------------------------------------------
+# ga mode's fallback to joint mode
+# ---------------------------------------------------------------------------
+
+#: Least seconds left for ``ga`` mode to fall back to ``joint`` mode by itself.
+_FALLBACK_MIN_SECONDS = 1.0
+
+
+def _joint_fallback(
+    solver: Callable[..., Result],
+    mission: Mission,
+    left: float,
+    offset: float,
+    *,
+    progress: Callable[[ProgressEvent], None] | None,
+    **options: Any,
+) -> Result:
+    """``joint`` mode in the ``left`` seconds a ``ga`` solve without a plan has left.
+
+    Called when CP-SAT proved that cpfleet's route model has no plan within
+    the goal allocation: the mission may still have plans with another
+    allocation, which ``joint`` mode lets CP-SAT choose.  The result is the
+    joint solve's (its mode is ``"joint"``, its bound holds for the whole
+    mission), with a first reason saying so; its times count from the start
+    of the ``ga`` solve (``offset`` seconds before).
+    """
+    forward = None
+    if progress is not None:
+        report = progress
+
+        def forward(event: ProgressEvent) -> None:
+            report(dataclasses.replace(event, elapsed=event.elapsed + offset))
+
+    joint = solver(mission, mode="joint", time_limit=left, progress=forward, **options)
+    note = (
+        "ga mode: cpfleet's route model has no plan within the goal allocation, so the "
+        f"mission was solved in joint mode (CP-SAT chooses the allocation) in the {left:.1f} s "
+        "left"
+    )
+    return dataclasses.replace(
+        joint,
+        reason="\n".join([note, joint.reason]) if joint.reason else note,
+        solve_seconds=offset + joint.solve_seconds,
+        first_solution_seconds=(
+            None if joint.first_solution_seconds is None else offset + joint.first_solution_seconds
+        ),
+        trace=tuple(TracePoint(p.seconds + offset, p.objective, p.bound) for p in joint.trace),
+    )
+
+
+# ---------------------------------------------------------------------------
 # solve
 # ---------------------------------------------------------------------------
 
 
+_Solve = TypeVar("_Solve", bound=Callable[..., Result])
+
+
+def _stoppable(function: _Solve) -> _Solve:
+    """Make ``function`` stop early on SIGINT or SIGTERM and say so in its result.
+
+    The call runs inside :func:`cpfleet.stopping.stop_on_signals`: the first
+    signal stops the heuristic and every CP-SAT search within a fraction of a
+    second, the best plan found so far is exported and checked as usual, and
+    the result's status becomes :attr:`~cpfleet.result.Status.INTERRUPTED`.
+    A second signal raises :class:`KeyboardInterrupt`.
+    """
+
+    @functools.wraps(function)
+    def wrapper(*args: Any, **kwargs: Any) -> Result:
+        with stop_on_signals() as request:
+            result = function(*args, **kwargs)
+        if request.is_set and result.status is not Status.INFEASIBLE:
+            return dataclasses.replace(result, status=Status.INTERRUPTED)
+        return result
+
+    return cast(_Solve, wrapper)
+
+
+@_stoppable
 def solve(
     mission: Mission,
     mode: Mode = "ga",
@@ -379,6 +497,7 @@ def solve(
     progress: Callable[[ProgressEvent], None] | None = None,
     *,
     domain: str | Path | None = None,
+    problem: str | Path | None = None,
     check: bool = True,
     hint: TimedPlan | Schedule | None = None,
 ) -> Result:
@@ -387,7 +506,11 @@ def solve(
     Parameters
     ----------
     mission
-        The mission.
+        The mission: a :class:`~cpfleet.mission.Mission`, or what
+        :func:`cpfleet.loading.load_mission` resolves (a preset name such as
+        ``"demo"``, or the path of a ``.json`` or ``.pddl`` mission file, as a
+        string or :class:`~pathlib.Path`).  ``None`` is not the default
+        preset here: it raises :class:`TypeError`, as does any other type.
     mode
         ``"ga"``: allocate goals first (k-means, capability condition,
         assignment), then schedule each AUV's share jointly with CP-SAT;
@@ -395,7 +518,8 @@ def solve(
     time_limit
         Seconds for the whole solve (> 0).
     seed
-        Seed of k-means and of CP-SAT.
+        Seed of k-means and of CP-SAT: an integer in ``[0, MAX_SEED]``
+        (CP-SAT's ``random_seed`` is a 32-bit signed integer).
     workers
         CP-SAT workers (default: the machine's cores, at most 2).
     deterministic
@@ -411,6 +535,18 @@ def solve(
         The PDDL domain the plan is checked against (default: cpfleet's
         bundled domain; the published ``domain_surface_auvs`` is checked with
         an ``icaps2019`` problem).
+    problem
+        The PDDL problem file the plan must be valid for, e.g. the file the
+        mission was read from (:func:`cpfleet.loading.problem_file` gives it
+        for a MISSION argument).  The verdict (:attr:`Result.plan_valid`) is
+        computed against this file as given, never against a rewrite of it;
+        only objects of types the domain lacks, and the facts, fluents and
+        goals about them, which the mission leaves out, are left out of the
+        checked copy (:func:`cpfleet.pddl.problem_reader.clean_problem`), and
+        :attr:`Result.checked_problem` then says so.  ``None``: the problem
+        written from ``mission`` for ``domain``
+        (:func:`~cpfleet.pddl.problem_writer.problem_to_pddl`).  A file that
+        cannot be read leaves the plan unchecked, with the reason.
     check
         Check the returned plan with cpfleet's checker.
     hint
@@ -430,7 +566,10 @@ def solve(
     Raises
     ------
     CpfleetInputError
-        On a bad ``mode``, ``time_limit`` or ``workers``.
+        On a bad ``mode``, ``time_limit``, ``seed`` or ``workers`` (naming the
+        field), or a mission name or file that cannot be loaded.
+    TypeError
+        When ``mission`` is neither a mission, a preset name nor a path.
     """
     if mode not in MODES:
         raise CpfleetInputError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
@@ -440,6 +579,9 @@ def solve(
         workers = max(1, min(2, os.cpu_count() or 1))
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise CpfleetInputError(f"workers must be an integer >= 1, got {workers!r}")
+    seed = check_seed(seed)
+    given: object = mission
+    mission = _mission_argument(given)
     from cpfleet.resources import domain_path
 
     domain_file = Path(domain) if domain is not None else domain_path()
@@ -462,6 +604,7 @@ def solve(
         return Result(
             status=Status.INFEASIBLE,
             reason=diagnosis.reason,
+            findings=diagnosis.findings,
             solve_seconds=elapsed(),
             **base,
         )
@@ -584,7 +727,28 @@ def solve(
         if cp_status == "infeasible":
             status = Status.INFEASIBLE if mode == "joint" else Status.UNKNOWN
             if mode == "ga":
-                advice = " (try mode='joint')" if len(mission.auvs) > 1 else ""
+                left = time_limit - elapsed()
+                if len(mission.auvs) > 1 and left >= _FALLBACK_MIN_SECONDS:
+                    return _joint_fallback(
+                        solve,
+                        mission,
+                        left,
+                        elapsed(),
+                        seed=seed,
+                        workers=workers,
+                        deterministic=deterministic,
+                        progress=progress,
+                        domain=domain,
+                        problem=problem,
+                        check=check,
+                        hint=hint,
+                    )
+                advice = ""
+                if len(mission.auvs) > 1:
+                    advice = (
+                        f" (too little time left to fall back to joint mode by itself: "
+                        f"{max(left, 0.0):.1f} s; try mode='joint')"
+                    )
                 reasons.insert(
                     0, f"cpfleet's route model has no plan within the goal allocation{advice}"
                 )
@@ -615,14 +779,22 @@ def solve(
     plan_valid: bool | None = None
     check_report: str | None = None
     if check:
+        from cpfleet.pddl.problem_reader import read_clean_problem
         from cpfleet.pddl.problem_writer import problem_to_pddl
 
         try:
-            problem_text = problem_to_pddl(mission, flavour=flavour)
-        except CpfleetInputError as exc:
-            reasons.append(f"plan not checked: {exc}")
-        else:
+            if problem is None:
+                problem_text = problem_to_pddl(mission, flavour=flavour)
+                base["checked_problem"] = f"the problem written from mission {mission.name}"
+            else:
+                cleaned = read_clean_problem(problem)
+                problem_text = cleaned.text
+                base["checked_problem"] = cleaned.description()
             plan_valid, check_report = _check(domain_file, problem_text, plan)
+        except CpfleetInputError as exc:
+            plan_valid, check_report = None, None
+            base.pop("checked_problem", None)
+            reasons.append(f"plan not checked: {exc}")
     timed = exported.timed_schedule(schedule)
     followed = {a.name: tuple(sorted(schedule.allocation().get(a.name, []))) for a in instance.auvs}
     if followed != {a.name: tuple(allocation.groups.get(a.name, ())) for a in instance.auvs}:

@@ -1,0 +1,112 @@
+"""CP-SAT solvers: one place that sets their parameters and runs them.
+
+Every CP-SAT search of the back end is made by :func:`new_solver` and run by
+:func:`run_solver`:
+
+* seed, workers and limits: a deterministic run uses one worker and counts
+  CP-SAT's deterministic time, with a wall-clock backstop of three times the
+  budget plus one second; otherwise the budget is wall-clock seconds on
+  ``workers`` workers.  (CP-SAT's interleaved multi-worker search is
+  deterministic too, but measured here it keeps its batch running after a
+  proof until the wall-clock backstop, even on models solved in
+  milliseconds.)
+* stopping: CP-SAT's own SIGINT handler is off; the search runs in a worker
+  thread while the calling thread waits, so that a stop request
+  (:mod:`cpfleet.stopping`, set by Ctrl-C or SIGTERM) stops it within
+  :data:`POLL_SECONDS`.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from ortools.sat.python import cp_model
+
+from cpfleet.stopping import active_request
+
+__all__ = ["POLL_SECONDS", "new_solver", "run_solver"]
+
+#: How often a waiting caller looks at the stop request (seconds).
+POLL_SECONDS = 0.05
+
+
+def new_solver(
+    budget: float,
+    *,
+    seed: int = 0,
+    workers: int = 1,
+    deterministic: bool = False,
+    wall_backstop: float | None = None,
+) -> cp_model.CpSolver:
+    """A CP-SAT solver with seed, workers and limits set.
+
+    Parameters
+    ----------
+    budget
+        Seconds (deterministic seconds when ``deterministic``); at least 0.01.
+    seed
+        CP-SAT's ``random_seed``.
+    workers
+        Search workers (ignored, 1, when ``deterministic``).
+    deterministic
+        Count ``budget`` in CP-SAT's deterministic time on one worker.
+    wall_backstop
+        Wall-clock limit of a deterministic run (default ``3 * budget + 1``).
+    """
+    solver = cp_model.CpSolver()
+    p = solver.parameters
+    p.random_seed = seed
+    p.catch_sigint_signal = False
+    budget = max(budget, 0.01)
+    if deterministic:
+        p.num_workers = 1
+        p.max_deterministic_time = budget
+        p.max_time_in_seconds = wall_backstop if wall_backstop is not None else 3 * budget + 1
+    else:
+        p.num_workers = workers
+        p.max_time_in_seconds = budget
+    return solver
+
+
+def run_solver(
+    solver: cp_model.CpSolver,
+    model: cp_model.CpModel,
+    callback: cp_model.CpSolverSolutionCallback | None = None,
+) -> Any:
+    """``solver.solve(model, callback)``, stoppable by the active stop request.
+
+    Without an active request (:func:`cpfleet.stopping.active_request`) the
+    search runs in the calling thread.  With one, it runs in a worker thread
+    and the caller polls the request every :data:`POLL_SECONDS`, stopping the
+    search (:meth:`~ortools.sat.python.cp_model.CpSolver.stop_search`) once it
+    is set; CP-SAT then returns its best solution so far, as at a time limit.
+    A request already set when the search starts stops it right away.
+
+    Returns
+    -------
+    CP-SAT's status.
+    """
+    solver.parameters.catch_sigint_signal = False
+    request = active_request()
+    if request is None:
+        return solver.solve(model, callback)
+    outcome: dict[str, Any] = {}
+
+    def search() -> None:
+        try:
+            outcome["status"] = solver.solve(model, callback)
+        except BaseException as exc:  # re-raised in the calling thread
+            outcome["error"] = exc
+
+    worker = threading.Thread(target=search, name="cpfleet-cp-sat", daemon=True)
+    with request.watch(solver):
+        worker.start()
+        while worker.is_alive():
+            if request.is_set:
+                # repeated: a stop before CP-SAT has set up its search is lost
+                solver.stop_search()
+            worker.join(POLL_SECONDS)
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["status"]
