@@ -28,7 +28,7 @@ import functools
 import math
 import operator
 import os
-import time
+import threading
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
@@ -37,9 +37,12 @@ from typing import Any, Literal, TypeVar, cast
 
 import numpy as np
 
-from cpfleet.checker import check_plan
+from cpfleet.budget import Budget
+from cpfleet.checker import check_plan, load_domain, load_problem
 from cpfleet.exceptions import CpfleetInputError
 from cpfleet.mission import Mission
+from cpfleet.pddl.domain import Domain
+from cpfleet.pddl.task import Problem
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning.allocation import Allocation, allocate
 from cpfleet.planning.diagnosis import diagnose
@@ -50,7 +53,7 @@ from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
 from cpfleet.result import ProgressEvent, Result, Status, TracePoint
 from cpfleet.solvers.ortools import solve_cp
-from cpfleet.stopping import stop_on_signals
+from cpfleet.stopping import StopRequest, active_request, stop_on_signals
 
 __all__ = ["MAX_SEED", "MODES", "check_seed", "domain_flavour", "simple_lower_bound", "solve"]
 
@@ -260,8 +263,45 @@ def simple_lower_bound(
 # ---------------------------------------------------------------------------
 
 
-def _check(domain: Path, problem_text: str, plan: TimedPlan) -> tuple[bool | None, str | None]:
-    result = check_plan(domain, problem_text, plan)
+class _PreparedCheck:
+    """The check's inputs, read and parsed in a thread beside the search.
+
+    Reading the problem (the user's file, cleaned of ignored objects, or the
+    problem written from the mission) and parsing it with the domain takes
+    seconds on large missions (a 1 MB problem: about 2 s, three times that on
+    a loaded machine), and none of it depends on the plan.  Done in a daemon
+    thread while the heuristic and CP-SAT run (CP-SAT's search does not hold
+    the interpreter lock), only the plan's simulation is left for the end.
+    """
+
+    def __init__(self, work: Callable[[], tuple[Domain, Problem, str]]) -> None:
+        self._work = work
+        self._out: tuple[Domain, Problem, str] | None = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="cpfleet-check", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            self._out = self._work()
+        except BaseException as exc:  # handed to the caller of result()
+            self._error = exc
+
+    def done(self) -> bool:
+        """Whether the inputs are ready."""
+        return not self._thread.is_alive()
+
+    def result(self) -> tuple[Domain, Problem, str]:
+        """``(domain, problem, what was checked)``; re-raises what the reading raised."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        assert self._out is not None
+        return self._out
+
+
+def _check(domain: Domain, problem: Problem, plan: TimedPlan) -> tuple[bool | None, str | None]:
+    result = check_plan(domain, problem, plan)
     return bool(result.valid), None if result.valid else result.report(10)
 
 
@@ -286,6 +326,27 @@ def _event_value(event: Any, *names: str) -> float | None:
     return None
 
 
+def _prepare_check(
+    mission: Mission, domain_file: Path, flavour: str, problem: str | Path | None
+) -> _PreparedCheck:
+    """Start reading and parsing what the final plan is checked against."""
+
+    def work() -> tuple[Domain, Problem, str]:
+        from cpfleet.pddl.problem_reader import read_clean_problem
+        from cpfleet.pddl.problem_writer import problem_to_pddl
+
+        if problem is None:
+            text = problem_to_pddl(mission, flavour=cast(Any, flavour))
+            what = f"the problem written from mission {mission.name}"
+        else:
+            cleaned = read_clean_problem(problem)
+            text, what = cleaned.text, cleaned.description()
+        domain_ast = load_domain(domain_file)
+        return domain_ast, load_problem(text, domain_ast), what
+
+    return _PreparedCheck(work)
+
+
 # ---------------------------------------------------------------------------
 # the heuristic's schedules, with and without a warm start
 # ---------------------------------------------------------------------------
@@ -301,10 +362,11 @@ _FINISH_RESERVE = 2.0
 _CHECK_SECONDS_PER_FACT = 2.5e-5
 
 
-def _finish_reserve(mission: Mission, time_limit: float, check: bool) -> float:
-    """Seconds to keep for export and check: ``min(2, 0.1 T) + c * |W|^2`` when checking."""
+def _finish_reserve(mission: Mission, time_limit: float, parsing: bool) -> float:
+    """Seconds to keep for export and check: ``min(2, 0.1 T)``, plus ``c * |W|^2``
+    while the check's problem is still being parsed (``parsing``)."""
     base = min(_FINISH_RESERVE, 0.1 * time_limit)
-    if not check:
+    if not parsing:
         return base
     return base + _CHECK_SECONDS_PER_FACT * len(mission.waypoints) ** 2
 
@@ -500,6 +562,7 @@ def solve(
     problem: str | Path | None = None,
     check: bool = True,
     hint: TimedPlan | Schedule | None = None,
+    started: float | None = None,
 ) -> Result:
     """Plan ``mission`` and return the best plan found within ``time_limit``.
 
@@ -556,6 +619,10 @@ def solve(
         orders start the heuristic, which repairs its refuels and
         transmissions; the best complete schedule (the hint itself when it is
         valid as it is) is CP-SAT's hint, so a valid hint is never worsened.
+    started
+        The :func:`time.perf_counter` reading from which ``time_limit``
+        counts (default: the call).  The command line passes the moment it
+        began reading the mission, so that parsing a PDDL file counts too.
 
     Returns
     -------
@@ -586,10 +653,11 @@ def solve(
 
     domain_file = Path(domain) if domain is not None else domain_path()
     flavour = domain_flavour(domain_file)
-    t0 = time.perf_counter()
-
-    def elapsed() -> float:
-        return time.perf_counter() - t0
+    budget = Budget(time_limit, request=active_request() or StopRequest(), started=started)
+    elapsed = budget.elapsed
+    # search stages stop at the ceiling less the finishing reserve (refined below)
+    budget.keep(_finish_reserve(mission, time_limit, check))
+    prepared = _prepare_check(mission, domain_file, flavour, problem) if check else None
 
     instance = compile_instance(mission)
     goals = len(mission.goals)
@@ -632,7 +700,7 @@ def solve(
     candidates: list[tuple[Fraction, str, Schedule, Export]] = []
     first_solution: float | None = None
     heuristic_schedule: Schedule | None = None
-    budget_end = elapsed() + _HEURISTIC_SHARE * time_limit
+    budget_end = elapsed() + budget.share(_HEURISTIC_SHARE)
     found = _heuristic_candidates(
         instance, allocation.groups, hint, lambda: budget_end - elapsed(), reasons
     )
@@ -670,8 +738,10 @@ def solve(
     cp_status: str | None = None
     cp_bound = Fraction(0)
     # Export and check of the final plan follow CP-SAT; keep time for them so
-    # the whole solve stays within ``time_limit``.
-    remaining = time_limit - elapsed() - _finish_reserve(mission, time_limit, check)
+    # the whole solve stays within ``time_limit`` (less once the check's
+    # problem is parsed).
+    budget.keep(_finish_reserve(mission, time_limit, prepared is not None and not prepared.done()))
+    remaining = budget.search_left()
     live = [0]
     cp_start = elapsed()
     outcome: Any = None
@@ -778,22 +848,13 @@ def solve(
     }
     plan_valid: bool | None = None
     check_report: str | None = None
-    if check:
-        from cpfleet.pddl.problem_reader import read_clean_problem
-        from cpfleet.pddl.problem_writer import problem_to_pddl
-
+    if prepared is not None:
         try:
-            if problem is None:
-                problem_text = problem_to_pddl(mission, flavour=flavour)
-                base["checked_problem"] = f"the problem written from mission {mission.name}"
-            else:
-                cleaned = read_clean_problem(problem)
-                problem_text = cleaned.text
-                base["checked_problem"] = cleaned.description()
-            plan_valid, check_report = _check(domain_file, problem_text, plan)
+            checked_domain, checked_problem, what = prepared.result()
+            base["checked_problem"] = what
+            plan_valid, check_report = _check(checked_domain, checked_problem, plan)
         except CpfleetInputError as exc:
             plan_valid, check_report = None, None
-            base.pop("checked_problem", None)
             reasons.append(f"plan not checked: {exc}")
     timed = exported.timed_schedule(schedule)
     followed = {a.name: tuple(sorted(schedule.allocation().get(a.name, []))) for a in instance.auvs}

@@ -5,7 +5,10 @@ A :class:`StopRequest` is a thread-safe flag.  While a solve runs,
 planner's stages poll :func:`stop_requested` and every running CP-SAT search
 registered with :meth:`StopRequest.watch` is stopped at once
 (:meth:`~ortools.sat.python.cp_model.CpSolver.stop_search`), so the solve ends
-within a fraction of a second with the best plan found so far.  A second
+within a fraction of a second with the best plan found so far.  The same
+request carries the solve's search deadline (:meth:`StopRequest.set_deadline`,
+set by :class:`cpfleet.budget.Budget`): past it, the searches stop as if
+asked to, so that no stage overruns the user's time limit.  A second
 signal while the solve is winding down raises :class:`KeyboardInterrupt` as
 usual.
 
@@ -19,9 +22,10 @@ inside CP-SAT's C++ search.
 from __future__ import annotations
 
 import contextlib
+import math
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from types import FrameType
 from typing import Any, Protocol
 
@@ -56,11 +60,33 @@ class StopRequest:
         self._lock = threading.Lock()
         self._watched: list[_Stoppable] = []
         self.signal: int | None = None
+        self._deadline: tuple[float, Callable[[], float]] | None = None
 
     @property
     def is_set(self) -> bool:
-        """Whether a stop was requested."""
+        """Whether a stop was requested (a signal or :meth:`set`; not the deadline)."""
         return self._event.is_set()
+
+    def set_deadline(self, at: float | None, clock: Callable[[], float]) -> None:
+        """Make the searches stop once ``clock() >= at`` (``None``: no deadline).
+
+        Only :class:`cpfleet.budget.Budget` sets it: the searches then end at
+        the solve's ceiling without reading a clock of their own.
+        """
+        self._deadline = None if at is None else (at, clock)
+
+    def seconds_left(self) -> float:
+        """Seconds to the deadline (``inf`` without one; 0 once stopped)."""
+        if self.is_set:
+            return 0.0
+        if self._deadline is None:
+            return math.inf
+        at, clock = self._deadline
+        return max(0.0, at - clock())
+
+    def due(self) -> bool:
+        """Whether the searches must stop now: a stop was requested or the deadline passed."""
+        return self.seconds_left() <= 0.0
 
     def set(self, signum: int | None = None) -> None:
         """Request the stop and stop every watched search."""
@@ -99,9 +125,9 @@ def active_request() -> StopRequest | None:
 
 
 def stop_requested() -> bool:
-    """Whether the running solve was asked to stop."""
+    """Whether the running solve must stop: asked to, or past its search deadline."""
     request = active_request()
-    return request is not None and request.is_set
+    return request is not None and request.due()
 
 
 @contextlib.contextmanager

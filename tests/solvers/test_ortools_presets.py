@@ -159,8 +159,9 @@ def test_solve_stays_near_its_limit_on_a_mission_too_big_for_cp_sat(
     from cpfleet.scenarios import sweep_mission
 
     top = importlib.import_module("cpfleet.pipeline")
+    budget = importlib.import_module("cpfleet.budget")
     clocks = {"solve": _FrozenClock(), "solve_cp": _FrozenClock()}
-    monkeypatch.setattr(top, "time", clocks["solve"])
+    monkeypatch.setattr(budget, "time", clocks["solve"])
     monkeypatch.setattr(cp_solve, "time", clocks["solve_cp"])
     budgets: list[float] = []
     real_solve_cp = top.solve_cp

@@ -34,6 +34,10 @@ found the ``--plan-out`` file is not touched: an old file there stays as it
 was, standard error says ``no plan: PATH left unchanged`` and the JSON report
 says ``"plan_written": false``.
 
+The time limit counts from the moment the command starts reading its inputs
+(so parsing a large PDDL problem is part of it) to the moment the plan is
+written; the search stops early enough for export, check and output to fit.
+
 SIGINT (Ctrl-C) or SIGTERM stops the search within a second; the best plan
 found so far is exported, checked and written like any result, with status
 ``interrupted``, and the exit status is 130 (nothing is written when there is
@@ -48,6 +52,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -222,6 +227,9 @@ def run(args: argparse.Namespace) -> int:
         raise CpfleetInputError(f"--time-limit must be > 0, got {args.time_limit}")
     if args.workers is not None and args.workers < 1:
         raise CpfleetInputError(f"--workers must be >= 1, got {args.workers}")
+    # the time limit counts from here: reading the inputs (a PDDL problem
+    # can take seconds to parse) is part of the solve the user waits for
+    started = time.perf_counter()
     _check_files(args)
     mission = load_mission(args.mission, robots=args.robots)
     flavour = domain_flavour(args.domain) if args.domain is not None else "cpfleet"
@@ -237,6 +245,7 @@ def run(args: argparse.Namespace) -> int:
             progress=line,
             domain=args.domain,
             problem=problem_file(args.mission),
+            started=started,
         )
     finally:
         line.close()

@@ -18,6 +18,7 @@ Every CP-SAT search of the back end is made by :func:`new_solver` and run by
 
 from __future__ import annotations
 
+import math
 import threading
 from typing import Any
 
@@ -80,8 +81,10 @@ def run_solver(
     search runs in the calling thread.  With one, it runs in a worker thread
     and the caller polls the request every :data:`POLL_SECONDS`, stopping the
     search (:meth:`~ortools.sat.python.cp_model.CpSolver.stop_search`) once it
-    is set; CP-SAT then returns its best solution so far, as at a time limit.
-    A request already set when the search starts stops it right away.
+    is set or its deadline has passed; CP-SAT then returns its best solution
+    so far, as at a time limit.  A request already set when the search starts
+    stops it right away, and the search's wall-clock limit is capped at the
+    seconds left to the request's deadline.
 
     Returns
     -------
@@ -91,6 +94,11 @@ def run_solver(
     request = active_request()
     if request is None:
         return solver.solve(model, callback)
+    left = request.seconds_left()
+    if math.isfinite(left):
+        # the solve's ceiling caps every search, whatever its own budget says
+        p = solver.parameters
+        p.max_time_in_seconds = max(0.0, min(p.max_time_in_seconds, left))
     outcome: dict[str, Any] = {}
 
     def search() -> None:
@@ -103,7 +111,7 @@ def run_solver(
     with request.watch(solver):
         worker.start()
         while worker.is_alive():
-            if request.is_set:
+            if request.due():
                 # repeated: a stop before CP-SAT has set up its search is lost
                 solver.stop_search()
             worker.join(POLL_SECONDS)

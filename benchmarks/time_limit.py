@@ -1,0 +1,89 @@
+"""Does ``cpfleet solve --time-limit T`` return within T, idle and under load?
+
+For each case it runs the real command (a fresh process, as a user does) and
+prints three wall times: the whole process (Python start-up and imports
+included), the part the time limit covers (from reading the inputs to the
+written plan: the report's ``solve_seconds``), and the overrun of that part
+over the limit.  The contract is ``solve_seconds <= T + max(0.1 T, 1 s)``.
+With ``--hog N`` it first starts N busy processes (killed at the end), the
+load of a shared machine.
+
+    python benchmarks/time_limit.py [--hog 2] [--repeat 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import describe
+
+
+def _spin() -> None:  # pragma: no cover - a load generator
+    while True:
+        pass
+
+
+def _cases(folder: Path) -> list[tuple[str, list[str], float]]:
+    big_json = folder / "r30.json"
+    big_pddl = folder / "r30.pddl"
+    for path, fmt in ((big_json, "json"), (big_pddl, "pddl")):
+        subprocess.run(
+            ["cpfleet", "generate", "--regions", "30", "--robots", "1",
+             "--format", fmt, "--out", str(path)],
+            check=True, capture_output=True,
+        )  # fmt: skip
+    return [
+        ("problem_3, 1 AUV", ["problem_3", "--robots", "1"], 4.0),
+        ("30 regions, 1 AUV, .json", [str(big_json)], 10.0),
+        ("30 regions, 1 AUV, .pddl", [str(big_pddl)], 10.0),
+    ]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hog", type=int, default=0, help="busy processes beside the runs")
+    parser.add_argument("--repeat", type=int, default=1)
+    args = parser.parse_args()
+    print(describe())
+    hogs = [multiprocessing.Process(target=_spin, daemon=True) for _ in range(args.hog)]
+    for h in hogs:
+        h.start()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            folder = Path(tmp)
+            print(f"busy processes beside the runs: {args.hog}")
+            print("| case | limit s | process s | solve_seconds | overrun s | allowed s | ok |")
+            print("|---|---|---|---|---|---|---|")
+            for name, mission, limit in _cases(folder):
+                for _ in range(args.repeat):
+                    report = folder / "r.json"
+                    t0 = time.perf_counter()
+                    subprocess.run(
+                        ["cpfleet", "solve", *mission, "--time-limit", str(limit),
+                         "--workers", "2", "--quiet", "--plan-out", str(folder / "p.txt"),
+                         "--report-out", str(report)],
+                        check=False, capture_output=True,
+                    )  # fmt: skip
+                    process = time.perf_counter() - t0
+                    seconds = json.loads(report.read_text(encoding="utf-8"))["solve_seconds"]
+                    allowed = max(0.1 * limit, 1.0)
+                    over = seconds - limit
+                    print(
+                        f"| {name} | {limit:.0f} | {process:.2f} | {seconds:.2f} | "
+                        f"{over:+.2f} | {allowed:.1f} | {'yes' if over <= allowed else 'NO'} |"
+                    )
+    finally:
+        for h in hogs:
+            h.terminate()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,113 @@
+"""The time budget: one clock, a ceiling that counts from ``started``, searches
+capped at the search deadline.  A fake clock keeps every test independent of
+the machine's speed."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from ortools.sat.python import cp_model
+
+from cpfleet.budget import Budget
+from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
+from cpfleet.stopping import StopRequest, stop_on_signals, stop_requested
+
+
+class _Clock:
+    def __init__(self, now: float = 100.0) -> None:
+        self.now = now
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_the_ceiling_counts_from_started_and_the_reserve_sets_the_search_deadline() -> None:
+    clock = _Clock()
+    budget = Budget(10.0, started=97.0, clock=clock)  # 3 s already spent reading input
+    assert budget.elapsed() == 3.0 and budget.left() == 7.0
+    budget.keep(2.0)
+    assert budget.search_left() == 5.0
+    assert budget.share(0.5) == 4.0  # half of 10 - 2, within the 5 s left
+    clock.now = 103.0
+    assert budget.share(0.5) == 2.0  # capped at the search deadline
+    clock.now = 105.0
+    assert budget.search_left() == 0.0 and budget.request.due()
+    assert budget.left() == 2.0
+
+
+def test_a_stop_request_ends_the_search_budget_at_once() -> None:
+    budget = Budget(10.0, clock=_Clock())
+    budget.keep(1.0)
+    assert budget.search_left() == 9.0
+    budget.request.set()
+    assert budget.search_left() == 0.0 and budget.share(1.0) == 0.0
+
+
+def test_heuristic_loops_see_the_deadline_through_stop_requested() -> None:
+    clock = _Clock()
+    request = StopRequest()
+    with stop_on_signals(request):
+        budget = Budget(5.0, request=request, clock=clock)
+        budget.keep(1.0)
+        assert not stop_requested()
+        clock.now += 4.0
+        assert stop_requested()
+    assert not stop_requested()  # outside the solve nothing is stopped
+
+
+def _busy_model() -> cp_model.CpModel:
+    model = cp_model.CpModel()
+    xs = [model.new_int_var(0, 1000, f"x{i}") for i in range(60)]
+    model.add_all_different(xs)
+    model.maximize(sum((i % 7) * x for i, x in enumerate(xs)))
+    return model
+
+
+def test_every_search_is_capped_at_the_seconds_left() -> None:
+    request = StopRequest()
+    request.set_deadline(time.perf_counter() + 0.3, time.perf_counter)
+    solver = new_solver(100.0, seed=0, workers=1)
+    with stop_on_signals(request):
+        run_solver(solver, _busy_model())
+    assert solver.parameters.max_time_in_seconds <= 0.3
+
+
+def test_a_search_started_after_a_stop_returns_at_once() -> None:
+    request = StopRequest()
+    request.set()
+    solver = new_solver(100.0, seed=0, workers=1)
+    with stop_on_signals(request):
+        status = run_solver(solver, _busy_model())
+    assert status in (cp_model.UNKNOWN, cp_model.FEASIBLE)
+    assert solver.parameters.max_time_in_seconds == 0.0
+
+
+def test_solve_counts_its_limit_from_started(monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib
+
+    from cpfleet import solve
+    from cpfleet.scenarios import load_preset
+
+    pipeline = importlib.import_module("cpfleet.pipeline")
+    budgets: list[float] = []
+    real = pipeline.solve_cp
+
+    def spy(*args: object, time_limit: float, **kw: object) -> object:
+        budgets.append(time_limit)
+        return real(*args, time_limit=time_limit, **kw)
+
+    monkeypatch.setattr(pipeline, "solve_cp", spy)
+    # 9.5 of the 10 s were spent before the call (e.g. parsing a large problem):
+    # what is left does not even cover the finishing reserve, so CP-SAT gets nothing
+    result = solve(
+        load_preset("demo"), time_limit=10, seed=0, workers=1, started=time.perf_counter() - 9.5
+    )
+    assert budgets == []
+    assert result.plan is not None and result.plan_valid is True
+    assert result.solver == "heuristic"
+
+
+def test_budget_rejects_a_bad_limit() -> None:
+    with pytest.raises(ValueError, match="time_limit"):
+        Budget(0.0)
