@@ -416,3 +416,20 @@ def test_fuzz_mutated_valid_document(path: tuple[Any, ...], value: Any, delete: 
     else:
         parent[path[-1]] = value
     _read_or_input_error(json.dumps(data))
+
+
+def test_one_way_distances_survive_a_json_round_trip(tmp_path: Path) -> None:
+    from cpfleet.jsonio import read_mission, write_mission
+    from cpfleet.pddl.problem_reader import parse_problem
+    from cpfleet.pddl.problem_writer import problem_to_pddl
+    from cpfleet.scenarios import load_preset
+
+    text = problem_to_pddl(load_preset("demo"))
+    lines = [line for line in text.splitlines() if "(= (distance wp1 wp2)" not in line]
+    with pytest.warns(UserWarning):
+        mission = parse_problem("\n".join(lines))
+    assert not mission.symmetric_distances and not mission.has_distance("wp1", "wp2")
+    write_mission(mission, tmp_path / "m.json")
+    back = read_mission(tmp_path / "m.json")
+    assert back.symmetric_distances is False
+    assert not back.has_distance("wp1", "wp2") and back.has_distance("wp2", "wp1")

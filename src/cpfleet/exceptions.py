@@ -15,6 +15,7 @@ __all__ = [
     "CpfleetInputError",
     "CpfleetWarning",
     "IgnoredInputWarning",
+    "MissingFluentError",
     "MissionError",
     "MissionFormatError",
     "PddlSyntaxError",
@@ -88,6 +89,15 @@ class CpfleetInputError(CpfleetError, ValueError):
 
 class MissionError(CpfleetInputError):
     """A mission (or one of its parts) holds an invalid value or reference."""
+
+
+class MissingFluentError(MissionError):
+    """A fluent the domain reads is not initialised in the problem's ``:init``.
+
+    Under PDDL the actions that read it could never be applied, so cpfleet
+    neither plans with an invented value nor reports such a plan valid.
+    :attr:`field` is the fluent, e.g. ``"(time-addition-factor)"``.
+    """
 
 
 class MissionFormatError(CpfleetInputError):

@@ -16,6 +16,7 @@ The document is one object::
       "asv": {"name": "wamv1", "start": "wp0", ...},
       "goals": [{"kind": "explore", "target": "ob_1"}, ...],
       "distance_table": [["wp0", "wp1", 10.3349], ...],
+      "symmetric_distances": true,
       "close_to": {"wp20": "wp11", ...},
       "can_act": {"rexrov1": ["wp11", "wp21"], ...}
     }
@@ -25,7 +26,10 @@ The keys of each record are the fields of the matching dataclass of
 default (``constants`` as a whole may be left out too); the writer leaves out
 the fields whose value is ``None`` and whose default is ``None``
 (``distance_table``, ``close_to``, ``can_act``, a waypoint's ``depth`` and
-``region``, a missing sensor).  ``transmission_centre`` and ``asv`` are always
+``region``, a missing sensor), and ``symmetric_distances`` when it is
+``true`` (its default: a leg missing from the table takes the reverse leg's
+distance; ``false`` keeps PDDL's meaning, where a missing leg cannot be
+travelled).  ``transmission_centre`` and ``asv`` are always
 written, ``null`` when the mission has none.
 
 Reading is strict: an unknown key, a duplicate key, a duplicate table entry
@@ -99,6 +103,7 @@ _TOP_KEYS = (
     "asv",
     "goals",
     "distance_table",
+    "symmetric_distances",
     "close_to",
     "can_act",
 )
@@ -155,6 +160,8 @@ def mission_to_dict(mission: Mission) -> dict[str, Any]:
     }
     if mission.distance_table is not None:
         data["distance_table"] = [[a, b, d] for (a, b), d in mission.distance_table.items()]
+    if not mission.symmetric_distances:
+        data["symmetric_distances"] = False
     if mission.close_to is not None:
         data["close_to"] = dict(mission.close_to)
     if mission.can_act is not None:
@@ -567,6 +574,9 @@ class _Decoder:
             self.need_waypoint(asv.start, wp_names, ("asv", "start"))
 
         distance_table = self.distance_table(top.get("distance_table"), wp_names)
+        symmetric = True
+        if "symmetric_distances" in top:
+            symmetric = self.boolean(top["symmetric_distances"], ("symmetric_distances",))
         close_to = self.close_to(top.get("close_to"), wp_names, {d.waypoint for d in docks})
         can_act = self.can_act(top.get("can_act"), wp_names, {a.name for a in auvs})
         try:
@@ -581,6 +591,7 @@ class _Decoder:
                 goals=tuple(goals),
                 constants=constants,
                 distance_table=distance_table,
+                symmetric_distances=symmetric,
                 close_to=close_to,
                 can_act=can_act,
                 description=description,

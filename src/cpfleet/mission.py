@@ -730,6 +730,11 @@ class Mission:
     symmetric_distances: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.symmetric_distances, bool):
+            raise MissionError(
+                f"symmetric_distances must be true or false, got {self.symmetric_distances!r}",
+                field="symmetric_distances",
+            )
         for fname in ("waypoints", "observation_points", "docks", "auvs", "goals"):
             object.__setattr__(self, fname, _freeze_tuple(getattr(self, fname)))
         if self.distance_table is not None:

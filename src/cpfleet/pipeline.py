@@ -550,7 +550,7 @@ def _stoppable(function: _Solve) -> _Solve:
 
 @_stoppable
 def solve(
-    mission: Mission,
+    mission: Mission | str | os.PathLike[str],
     mode: Mode = "ga",
     time_limit: float = 30.0,
     seed: int = 0,

@@ -92,6 +92,7 @@ from typing import Any, NoReturn
 from cpfleet.exceptions import (
     CpfleetWarning,
     IgnoredInputWarning,
+    MissingFluentError,
     MissionError,
     PddlSyntaxError,
     UnsupportedPddlError,
@@ -123,15 +124,6 @@ __all__ = [
     "read_clean_problem",
     "read_problem",
 ]
-
-
-class MissingFluentError(MissionError):
-    """A fluent the domain reads is not initialised in the problem's ``:init``.
-
-    Under PDDL the actions that read it could never be applied, so cpfleet
-    neither plans with an invented value nor reports such a plan valid.
-    :attr:`field` is the fluent, e.g. ``"(time-addition-factor)"``.
-    """
 
 
 #: The object types of the domain family.
