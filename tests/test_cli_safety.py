@@ -389,3 +389,29 @@ def test_ctrl_c_during_start_up_prints_no_traceback() -> None:
     _out, err = proc.communicate(timeout=60)
     assert proc.returncode in (130, -signal.SIGINT), err
     assert b"Traceback" not in err
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs /proc (Linux)")
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", "--report-out", "/proc/cpfleet-report.json", "--plan-out", "{tmp}/p.txt"],
+        ["solve", "--plot-out", "/proc/cpfleet-plots", "--plan-out", "{tmp}/p.txt"],
+        ["simulate", "demo", "{tmp}/plan.txt", "--report-out", "/proc/cpfleet-r.json"],
+        ["simulate", "demo", "{tmp}/plan.txt", "--plot-out", "/proc/cpfleet-plots"],
+        ["generate", "--out", "/proc/cpfleet-mission.json"],
+    ],
+)
+def test_a_folder_nobody_may_write_is_refused_before_the_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], no_solve: None, argv: list[str]
+) -> None:
+    # /proc refuses new files even to root, whose permission bits say "writable"
+    (tmp_path / "plan.txt").write_text(
+        "0.000: (rexrov_navigate rexrov1 wp1 wp2) [10.000]\n", encoding="utf-8"
+    )
+    args = [a.format(tmp=tmp_path) for a in argv]
+    if args[0] != "generate":
+        args.append("--quiet")
+    assert main(args) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert "/proc" in line and "not writable" in line

@@ -112,7 +112,7 @@ def check_output_path(path: str | os.PathLike[str], option: str) -> Path:
         )
     if not folder.is_dir():
         raise CpfleetInputError(f"{option} {text}: {folder} is not a folder", field=option)
-    if not os.access(folder, os.W_OK | os.X_OK):
+    if not _can_create_in(folder):
         raise CpfleetInputError(
             f"{option} {text}: the folder {folder} is not writable", field=option
         )
@@ -137,7 +137,7 @@ def check_output_folder(path: str | os.PathLike[str], option: str) -> Path:
     existing = target
     while not existing.exists():
         existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+    if not existing.is_dir() or not _can_create_in(existing):
         raise CpfleetInputError(
             f"{option} {text}: the folder {existing} is not writable", field=option
         )
@@ -182,6 +182,22 @@ def check_distinct_paths(
                         field=option,
                     )
             seen.append((option, target, os.fspath(raw), is_output))
+
+
+def _can_create_in(folder: Path) -> bool:
+    """Whether a file can be created in ``folder``: tried, not guessed.
+
+    Permission bits do not tell (root ignores them; a read-only file system
+    or ``/proc`` refuses everyone), so a temporary file is created and removed.
+    """
+    try:
+        fd, name = tempfile.mkstemp(dir=folder, prefix=".cpfleet-probe-")
+    except OSError:
+        return False
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(name)
+    return True
 
 
 def _same_file(a: Path, b: Path) -> bool:

@@ -205,8 +205,10 @@ def mission_to_json(mission: Mission) -> str:
 
 
 def write_mission(mission: Mission, path: str | Path) -> None:
-    """Write ``mission`` as JSON to ``path`` (UTF-8)."""
-    Path(path).write_text(mission_to_json(mission), encoding="utf-8")
+    """Write ``mission`` as JSON to ``path`` (UTF-8, atomically: see :mod:`cpfleet.files`)."""
+    from cpfleet.files import write_text_atomic
+
+    write_text_atomic(path, mission_to_json(mission))
 
 
 # ---------------------------------------------------------------------------

@@ -10,7 +10,8 @@ The frame keeps these promises for every sub-command:
   (no plan, an invalid plan, goals lost), 2 on bad input, 130 when
   interrupted (SIGINT or SIGTERM);
 * user errors (:class:`~cpfleet.exceptions.CpfleetInputError`, a missing or
-  unreadable file) print one line ``cpfleet: error: ...`` and no traceback;
+  unreadable file, a file that cannot be written) print one line
+  ``cpfleet: error: ...`` and no traceback;
 * warnings print one line ``cpfleet: warning: ...``;
 * a closed output pipe (``cpfleet list | head -1``) ends the output quietly
   and the command keeps its normal exit status;
@@ -172,6 +173,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             except FileNotFoundError as exc:
                 name = exc.filename if exc.filename is not None else str(exc)
                 print(f"cpfleet: error: file not found: {name}", file=sys.stderr)
+                return 2
+            except OSError as exc:  # a file that cannot be read or written
+                name = f"{exc.filename}: " if exc.filename is not None else ""
+                print(f"cpfleet: error: {name}{exc.strerror or exc}", file=sys.stderr)
                 return 2
             except KeyboardInterrupt:
                 print("cpfleet: interrupted", file=sys.stderr)

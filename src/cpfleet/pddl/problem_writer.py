@@ -213,9 +213,11 @@ def write_problem(
     metric: Metric | None = "makespan",
     name: str | None = None,
 ) -> None:
-    """Write :func:`problem_to_pddl` of ``mission`` to the file ``path`` (UTF-8)."""
+    """Write :func:`problem_to_pddl` of ``mission`` to the file ``path`` (UTF-8, atomically)."""
+    from cpfleet.files import write_text_atomic
+
     text = problem_to_pddl(mission, flavour=flavour, can_act=can_act, metric=metric, name=name)
-    Path(path).write_text(text, encoding="utf-8")
+    write_text_atomic(path, text)
 
 
 # ---------------------------------------------------------------------------
