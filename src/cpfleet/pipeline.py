@@ -2,18 +2,30 @@
 
 Pipeline
 --------
-1. :func:`~cpfleet.planning.instance.compile_instance`;
+One :class:`~cpfleet.budget.Budget` reads the clock (from ``started``), sets
+the search deadline that every stage obeys, and fixes each stage's work from
+the time limit and the mission alone:
+
+1. :func:`~cpfleet.planning.instance.compile_instance`; the check's inputs
+   (domain and problem) start being read and parsed in a thread beside the
+   search;
 2. :func:`~cpfleet.planning.diagnosis.diagnose`: a mission proven infeasible is
    reported so, with the reason, without searching;
 3. :func:`~cpfleet.planning.allocation.allocate` (the GA step);
-4. :func:`~cpfleet.planning.heuristic.construct_schedule`: a first valid plan,
-   and the complete hint for CP-SAT;
-5. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
+4. :func:`~cpfleet.planning.heuristic.construct_schedule`: a first valid plan;
+5. :func:`~cpfleet.planning.improve.improve_schedule`: adaptive large-
+   neighbourhood search over the routes for :func:`improve_iterations`
+   iterations (half the planned seconds), stopping early after
+   :data:`_IMPROVE_PATIENCE` iterations without a new best or at the lower
+   bound;
+6. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
    mode) or over every AUV able to perform each group (``joint`` mode), with
-   the best heuristic schedule as its complete hint; the better of the two
-   exported plans is the answer;
-6. export of the best schedule (:mod:`cpfleet.planning.export`) and check of
-   the plan with cpfleet's checker against the chosen domain.
+   the best schedule so far as its complete hint: the bound, a proof of
+   optimality where it can, and last improvements; in deterministic mode
+   (the default) its budget is deterministic time, a fixed share of the
+   limit at :data:`_DETERMINISTIC_TIME_PER_SECOND`;
+7. export of the best schedule (:mod:`cpfleet.planning.export`) and check of
+   the plan with cpfleet's checker against the chosen domain and problem.
 
 The makespan and distance of the result are those of the exported plan.  The
 lower bound is valid for every plan of cpfleet's route model in which each AUV
@@ -48,12 +60,13 @@ from cpfleet.planning.allocation import Allocation, allocate
 from cpfleet.planning.diagnosis import diagnose
 from cpfleet.planning.export import Export, ScheduleError, export_schedule
 from cpfleet.planning.heuristic import HeuristicError, construct_schedule, hint_schedule
+from cpfleet.planning.improve import ImproveParameters, improve_schedule
 from cpfleet.planning.instance import PlanningInstance, compile_instance
 from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
 from cpfleet.result import ProgressEvent, Result, Status, TracePoint
 from cpfleet.solvers.ortools import solve_cp
-from cpfleet.stopping import StopRequest, active_request, stop_on_signals
+from cpfleet.stopping import StopRequest, active_request, stop_on_signals, stop_requested
 
 __all__ = ["MAX_SEED", "MODES", "check_seed", "domain_flavour", "simple_lower_bound", "solve"]
 
@@ -354,6 +367,40 @@ def _prepare_check(
 #: Share of ``time_limit`` the constructive heuristic may use (the rest is CP-SAT's).
 _HEURISTIC_SHARE = 0.5
 
+#: Share of ``time_limit`` (less the finishing reserve) for the improvement
+#: stage; CP-SAT, which proves the bound and may improve further, has the rest.
+_IMPROVE_SHARE = 0.5
+
+#: Seconds one improvement iteration takes per visit group, an upper estimate
+#: (measured on a 2-core machine: 1.1 ms with 27 groups, 2.2 ms with 41,
+#: 2.8 ms with 51, 1.9 ms with 62 groups on 3 AUVs; ``benchmarks/improve.py``).
+_IMPROVE_SECONDS_PER_GROUP = 6e-5
+
+#: The improvement stage stops after this many iterations without a new best
+#: (one of its cooling cycles), or once it reaches the lower bound.
+_IMPROVE_PATIENCE = 2000
+
+#: Deterministic seconds CP-SAT is given per second of its share with
+#: ``deterministic=True``: below what one worker does on an idle 2-core
+#: machine (about 0.3 deterministic seconds per wall-clock second measured on
+#: problem_3's model), so that the work ends before the wall-clock ceiling.
+_DETERMINISTIC_TIME_PER_SECOND = 0.15
+
+
+def improve_iterations(instance: PlanningInstance, seconds: float) -> int:
+    r"""The improvement stage's work for ``seconds`` of its share.
+
+    .. math:: I = \left\lfloor \frac{s}{c \cdot \max(1, |G|)} \right\rfloor
+
+    with ``|G|`` the visit groups and ``c`` :data:`_IMPROVE_SECONDS_PER_GROUP`.
+    A count of iterations, not seconds, so that a run does the same work on
+    any machine and returns the same plan; ``c`` is set above what an idle
+    machine of the kind it was measured on needs, so the count is done before
+    the share's seconds run out.
+    """
+    return max(0, math.floor(seconds / (_IMPROVE_SECONDS_PER_GROUP * max(1, instance.group_count))))
+
+
 #: Seconds kept at the end of ``time_limit`` for exporting and checking the plan.
 _FINISH_RESERVE = 2.0
 
@@ -476,6 +523,10 @@ def _heuristic_candidates(
 #: Least seconds left for ``ga`` mode to fall back to ``joint`` mode by itself.
 _FALLBACK_MIN_SECONDS = 1.0
 
+#: Which of two plans with the same makespan is reported: CP-SAT's (it comes
+#: with the proof), then the improvement stage's, then the heuristic's.
+_SOLVER_RANK = {"cp-sat": 0, "alns": 1, "heuristic": 2}
+
 
 def _joint_fallback(
     solver: Callable[..., Result],
@@ -555,7 +606,7 @@ def solve(
     time_limit: float = 30.0,
     seed: int = 0,
     workers: int | None = None,
-    deterministic: bool = False,
+    deterministic: bool = True,
     progress: Callable[[ProgressEvent], None] | None = None,
     *,
     domain: str | Path | None = None,
@@ -584,13 +635,17 @@ def solve(
         Seed of k-means and of CP-SAT: an integer in ``[0, MAX_SEED]``
         (CP-SAT's ``random_seed`` is a 32-bit signed integer).
     workers
-        CP-SAT workers (default: the machine's cores, at most 2).
+        CP-SAT workers when not ``deterministic`` (default: the machine's
+        cores, at most 2).
     deterministic
-        Reproducible search: CP-SAT runs one worker and ``time_limit`` is
-        counted in CP-SAT's deterministic time (its work units), so two runs
-        with the same seed give the same plan; on a slow machine this takes
-        longer than ``time_limit`` seconds of wall time (about 3x on 2 cores
-        here).
+        Reproducible search (the default): every stage's budget is a count of
+        work fixed by ``time_limit`` and the mission (the improvement stage's
+        iterations, CP-SAT's deterministic time on one worker), so two runs
+        with the same seed give the same plan on an idle machine.  The
+        wall-clock limit stays a ceiling: on a loaded machine a stage may be
+        cut short by it, and the plan may then differ.  ``False``: CP-SAT
+        runs ``workers`` workers for the seconds left, which is not
+        reproducible.
     progress
         Called with a :class:`~cpfleet.result.ProgressEvent` whenever the best
         plan or bound improves.
@@ -657,6 +712,10 @@ def solve(
     elapsed = budget.elapsed
     # search stages stop at the ceiling less the finishing reserve (refined below)
     budget.keep(_finish_reserve(mission, time_limit, check))
+    # the stages' seconds as planned, fixed by the limit and the mission alone:
+    # the work counts of the improvement stage and of deterministic CP-SAT
+    # follow from them, never from how fast the machine is right now
+    planned = max(0.0, time_limit - _finish_reserve(mission, time_limit, check))
     prepared = _prepare_check(mission, domain_file, flavour, problem) if check else None
 
     instance = compile_instance(mission)
@@ -735,6 +794,33 @@ def solve(
         float(bound),
     )
 
+    # improve: adaptive large-neighbourhood search over the routes, a fixed
+    # number of iterations (reproducible), stopped early only at the deadline
+    if heuristic_schedule is not None and not stop_requested():
+        iterations = improve_iterations(instance, _IMPROVE_SHARE * planned)
+        if iterations > 0:
+            try:
+                improved = improve_schedule(
+                    instance,
+                    heuristic_schedule,
+                    allowed=allowed,
+                    seed=seed,
+                    iterations=iterations,
+                    workers=1,
+                    should_stop=stop_requested,
+                    params=ImproveParameters(patience=_IMPROVE_PATIENCE, target=float(bound)),
+                )
+            except ScheduleError as exc:  # pragma: no cover - the start schedule exports
+                reasons.append(f"improvement stage failed: {exc}")
+            else:
+                if improved.makespan < best_objective:
+                    candidate = _complete(instance, improved.schedule)
+                    if candidate is not None:
+                        candidates.append((candidate.makespan, "alns", candidate.schedule,
+                                           candidate.export))  # fmt: skip
+                        heuristic_schedule = candidate.schedule
+                        report("improve", float(candidate.makespan), None)
+
     cp_status: str | None = None
     cp_bound = Fraction(0)
     # Export and check of the final plan follow CP-SAT; keep time for them so
@@ -742,6 +828,11 @@ def solve(
     # problem is parsed).
     budget.keep(_finish_reserve(mission, time_limit, prepared is not None and not prepared.done()))
     remaining = budget.search_left()
+    cp_limit = remaining
+    if deterministic:
+        # CP-SAT's work, not its seconds: a fixed share of the limit at a fixed
+        # rate, so that the run does the same work on any machine
+        cp_limit = _DETERMINISTIC_TIME_PER_SECOND * (1 - _IMPROVE_SHARE) * planned
     live = [0]
     cp_start = elapsed()
     outcome: Any = None
@@ -756,7 +847,7 @@ def solve(
                 instance,
                 allowed=allowed,
                 hint=heuristic_schedule,
-                time_limit=remaining,
+                time_limit=cp_limit,
                 seed=seed,
                 workers=workers,
                 deterministic=deterministic,
@@ -792,7 +883,7 @@ def solve(
                     trace.append(TracePoint(cp_start + float(seconds), best_objective, best_bound))
 
     bound = max(bound, cp_bound)
-    candidates.sort(key=lambda c: (c[0], c[1] != "cp-sat"))
+    candidates.sort(key=lambda c: (c[0], _SOLVER_RANK[c[1]]))
     if not candidates:
         if cp_status == "infeasible":
             status = Status.INFEASIBLE if mode == "joint" else Status.UNKNOWN

@@ -3,7 +3,7 @@
 ::
 
     cpfleet solve [MISSION] [--domain D] [--robots R] [--mode ga|joint]
-                  [--time-limit S] [--seed N] [--workers W] [--deterministic]
+                  [--time-limit S] [--seed N] [--workers W] [--[no-]deterministic]
                   [--plan-out FILE] [--report-out FILE.json] [--problem-out FILE.pddl]
                   [--plot-out DIR] [--quiet]
 
@@ -92,11 +92,19 @@ def register(subparsers: Any) -> None:
         "--time-limit", type=float, default=30.0, metavar="S", help="seconds (default 30)"
     )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--workers", type=int, default=None, help="CP-SAT workers (default: 2)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="CP-SAT workers with --no-deterministic (default: 2)",
+    )
     p.add_argument(
         "--deterministic",
-        action="store_true",
-        help="reproducible CP-SAT search (one worker; the limit counts deterministic time)",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="reproducible search (the default): every stage counts work, not seconds, and "
+        "CP-SAT runs one worker; --no-deterministic gives CP-SAT --workers workers and the "
+        "seconds left",
     )
     p.add_argument(
         "--plan-out",

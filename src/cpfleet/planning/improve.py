@@ -1,0 +1,1263 @@
+"""Improving a complete schedule by adaptive large-neighbourhood search (ALNS).
+
+:func:`improve_schedule` takes a complete, valid :class:`~cpfleet.planning.schedule.Schedule`
+(e.g. the constructive heuristic's) and returns one at least as good, after a
+fixed amount of work.  It searches over the *visit orders* of the routes; the
+refuel and transmission steps are never moved by hand but re-planned for every
+order by the heuristic's refuel/send programme
+(:class:`~cpfleet.planning.heuristic.RoutePlanner`), so each candidate is a
+complete route.
+
+Contract
+--------
+* **Input**: the instance, a complete valid schedule, the visit groups each AUV
+  may do (``allowed``: in ``ga`` mode the allocation, in ``joint`` mode every
+  capable AUV), a seed, a work budget in *iterations* and an optional
+  ``should_stop`` callable.
+* **Moves between AUVs** only within ``allowed``: a visit group stays with the
+  AUV the start schedule gives it, or moves to an AUV ``a`` with the group in
+  ``allowed[a]`` (and an option for it).  ``allowed=None`` keeps every group
+  with its AUV.
+* **Deterministic**: the budget counts iterations, never seconds; two runs
+  with the same schedule, seed, budget and ``workers`` return the same
+  schedule.  ``should_stop`` is polled once per iteration (a wall-clock
+  ceiling, Ctrl-C); when it returns true the best schedule so far is
+  returned, and the run is then not reproducible.
+* **Output**: an :class:`ImproveResult`.  Its schedule has the exported start
+  times of its steps (so :func:`~cpfleet.planning.export.export_schedule`
+  reproduces the plan in ``"auto"`` order), exports, and is valid under the
+  domain (every route passes :func:`~cpfleet.planning.routes.evaluate_route`
+  and the goals are covered as in the start).  Its makespan is never above
+  the start's: when nothing better is found the start schedule itself is
+  returned.
+
+Iteration
+---------
+Each iteration removes ``q`` visits (``q`` uniform in ``[min_remove,
+max_remove]``, at most ``max_remove_fraction`` of the visits) with a *destroy*
+operator, reinserts them with a *repair* operator, re-plans the stations of
+every route that changed, and evaluates the result exactly.
+
+Destroy operators
+    ``random`` (any ``q`` visits), ``worst`` (the visits whose removal saves the
+    most travel time, randomised by ``worst_power``), ``related`` (a random
+    visit and the visits spatially nearest to it, randomised by
+    ``related_power``, across all routes), ``segment`` (``q`` consecutive
+    visits of one route), ``refuel`` (the visits around a refuel step of one
+    route, where the energy window binds) and ``area`` (the visits of one
+    region of one route, or of one refuelling dock when the mission has one
+    region; at most ``max_remove``, as a run in route order).
+Repair operators
+    ``greedy`` (the removed visits in random order, each where it adds the
+    least travel time), ``greedy-noise`` (the same with each cost multiplied
+    by ``1 + noise * u``, ``u`` uniform in ``[-1, 1]``) and ``regret`` (regret-2:
+    the visit whose best and second-best insertions differ most first).  The
+    travel time is measured along the current route, its refuel and
+    transmission steps included (the AUV is at the dock after a refuel).  With
+    several AUVs the cost of an insertion is ``travel_weight`` times the added
+    travel time plus the amount by which it lengthens the longest route's
+    estimate.
+Stations
+    The changed routes' refuel and transmission steps are dropped and
+    re-planned by :meth:`RoutePlanner.stations` (restarting from the states of
+    the unchanged prefix of the order).  An order the programme cannot serve
+    (energy, storage) is rejected.
+Evaluation
+    The objective is the exact makespan of the exported plan: an integer
+    millisecond replica of :func:`~cpfleet.planning.export.export_schedule`'s
+    dispatch (durations rounded as the exporter does, the separations, the
+    ASV sailing to each refuel one at a time, the channel) over all routes,
+    which couples the AUVs through the ASV.  Candidates are compared on
+    ``makespan + 0.1 * mean route end`` (the second term only with several
+    AUVs, to break the plateaus of a makespan objective).  A new best is
+    checked with the exact route rules (:func:`evaluate_route`) before it is
+    kept; the returned schedule is exported once more at the end.
+Acceptance
+    Simulated annealing: a candidate no worse than the current solution is
+    accepted; a worse one with probability ``exp(-(c - c_current) / T)``.
+    ``T`` falls geometrically over a cooling cycle of ``cycle`` iterations
+    from ``T0`` to ``T0 * end_temperature / start_temperature``, where a
+    candidate ``start_temperature`` (a fraction of the start's makespan) worse
+    is accepted with probability 1/2 at the start; each new cycle restarts
+    from the best solution.  Nothing depends on the budget itself, so a run
+    with budget ``n`` is the first ``n`` iterations of any longer run with the
+    same seed: more budget never gives a worse schedule.
+Adaptive weights
+    Destroy and repair operators are drawn by roulette wheel on their weights;
+    a pair scores 33 for a new best, 9 for an improvement of the current
+    solution and 13 for an accepted worse solution (improvement and
+    acceptance only for visit orders not seen before); every ``segment``
+    iterations each weight moves towards its mean score per use by
+    ``reaction`` (standard ALNS scoring, Ropke and Pisinger 2006).
+Local search
+    When ``local_search`` is on, each new best's changed routes are improved
+    by 2-opt and or-opt on travel times (:meth:`RoutePlanner.improve_order`)
+    and the result evaluated exactly as one more candidate.  Off by default:
+    on problem_2 and problem_4 it never gave a new best (orders good for
+    travel alone break the refuel windows the search has found).
+
+Workers
+-------
+``workers = k > 1`` runs ``k`` independent chains in ``k`` processes
+(:class:`concurrent.futures.ProcessPoolExecutor`, ``forkserver`` context where
+available), each with the full budget and its own seed (chain 0 uses
+``seed`` itself, so it is the ``workers=1`` run; chain ``i`` a seed derived
+from ``(seed, i)`` by :class:`numpy.random.SeedSequence`).  The best chain wins,
+ties going to the lowest chain index, so the result depends only on the
+schedule, seed, budget and ``workers``.  A process starts by importing cpfleet
+and compiling the mission again (a :class:`~cpfleet.planning.instance.PlanningInstance`
+does not pickle; the mission is passed by its fields), which costs seconds:
+more workers only pay off for budgets of many seconds.  The ``forkserver``
+server imports cpfleet once per program, so later calls start faster; as with
+any ``multiprocessing`` program, a script that asks for several workers must
+guard its entry point with ``if __name__ == "__main__":``.  ``should_stop``
+is polled by the calling process, which then tells every worker to stop.
+
+Use in the pipeline
+-------------------
+The caller passes ``allowed`` as for CP-SAT (``Allocation.allowed()`` in ``ga``
+mode, every capable AUV in ``joint`` mode) and a ``should_stop`` combining its
+deadline with :func:`cpfleet.stopping.stop_requested`; the returned schedule
+can be exported directly or handed to CP-SAT as a hint.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import random
+import signal
+import time
+from collections.abc import Callable, Collection, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass, fields
+from fractions import Fraction
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from cpfleet.mission import Mission
+from cpfleet.planning.export import ScheduleError, export_schedule, round_duration
+from cpfleet.planning.heuristic import RoutePlanner, StationPlan
+from cpfleet.planning.instance import (
+    SEPARATION,
+    TIME_DECIMALS,
+    PlanningInstance,
+    StepKind,
+    compile_instance,
+)
+from cpfleet.planning.routes import evaluate_route
+from cpfleet.planning.schedule import Schedule, Step
+
+__all__ = [
+    "DESTROY_OPERATORS",
+    "REPAIR_OPERATORS",
+    "ImproveParameters",
+    "ImproveResult",
+    "OperatorStats",
+    "improve_schedule",
+    "schedule_makespan_ms",
+]
+
+#: Destroy operators, in the order of their weights.
+DESTROY_OPERATORS = ("random", "worst", "related", "segment", "refuel", "area")
+#: Repair operators, in the order of their weights.
+REPAIR_OPERATORS = ("greedy", "greedy-noise", "regret")
+
+_GRID = Fraction(1, 10**TIME_DECIMALS)
+_SEP_MS = int(SEPARATION / _GRID)
+_INF = 1e18
+
+
+@dataclass(frozen=True)
+class ImproveParameters:
+    """Tuning of :func:`improve_schedule` (see the module docstring).
+
+    Attributes
+    ----------
+    min_remove, max_remove, max_remove_fraction
+        Visits removed per iteration: uniform in ``[min_remove, max(min_remove,
+        min(max_remove, max_remove_fraction * visits))]``.
+    start_temperature, end_temperature
+        Fractions of the start makespan a worse candidate may be and still be
+        accepted with probability 1/2, at the first and at the last iteration
+        of a cooling cycle.
+    cycle
+        Iterations per cooling cycle; each cycle after the first starts from
+        the best solution so far.
+    segment, reaction, scores
+        Weight adaptation: iterations per segment, reaction factor, and the
+        scores of a new best, an improvement and an accepted worse solution.
+    worst_power, related_power
+        Randomisation of the worst and related removals (higher: greedier).
+    noise
+        Relative noise of the ``greedy-noise`` repair.
+    travel_weight
+        With several AUVs, the weight of the added travel time in an
+        insertion's cost, next to the amount it lengthens the longest route.
+    local_search
+        Improve each new best by 2-opt / or-opt (see the module docstring).
+    cache_size
+        Station plans remembered per chain (visit orders seen again are not
+        re-planned).
+    patience
+        Stop a chain after this many iterations without a new best (``None``:
+        never); counted in iterations, so the stop is reproducible.
+    target
+        Stop a chain once its best makespan (seconds) is at most this, e.g. a
+        proven lower bound (``None``: never).
+    """
+
+    min_remove: int = 2
+    max_remove: int = 20
+    max_remove_fraction: float = 0.25
+    start_temperature: float = 0.01
+    end_temperature: float = 0.0002
+    cycle: int = 2000
+    segment: int = 100
+    reaction: float = 0.1
+    scores: tuple[float, float, float] = (33.0, 9.0, 13.0)
+    worst_power: float = 3.0
+    related_power: float = 6.0
+    noise: float = 0.1
+    travel_weight: float = 0.25
+    local_search: bool = False
+    cache_size: int = 4096
+    patience: int | None = None
+    target: float | None = None
+
+
+@dataclass(frozen=True)
+class OperatorStats:
+    """How one operator fared.
+
+    Attributes
+    ----------
+    used
+        Iterations that drew it.
+    accepted
+        Of these, candidates accepted as the current solution.
+    improved
+        Of these, candidates better than the current solution.
+    best
+        Of these, new best solutions.
+    weight
+        Its final weight.
+    """
+
+    used: int = 0
+    accepted: int = 0
+    improved: int = 0
+    best: int = 0
+    weight: float = 1.0
+
+
+@dataclass(frozen=True)
+class ImproveResult:
+    """The outcome of :func:`improve_schedule`.
+
+    Attributes
+    ----------
+    schedule
+        The best schedule, with its exported start times.
+    makespan
+        Its exported makespan (seconds).
+    start_makespan
+        The start schedule's exported makespan.
+    iterations
+        Iterations done (of the winning chain).
+    evaluations
+        Station programmes run (of the winning chain): the work, machine-free.
+    operators
+        Per operator (``"destroy:<name>"``, ``"repair:<name>"``, and
+        ``"local-search"``), of the winning chain.
+    trace
+        ``(iteration, best makespan)`` at the start and at every new best.
+    chain, chains
+        The winning chain and how many ran.
+    stopped
+        Whether ``should_stop`` ended the search before the budget.
+    seconds
+        Wall-clock time spent (for information only).
+    """
+
+    schedule: Schedule
+    makespan: Fraction
+    start_makespan: Fraction
+    iterations: int
+    evaluations: int
+    operators: Mapping[str, OperatorStats]
+    trace: tuple[tuple[int, Fraction], ...]
+    chain: int = 0
+    chains: int = 1
+    stopped: bool = False
+    seconds: float = 0.0
+
+    @property
+    def improved(self) -> bool:
+        """Whether the makespan went down."""
+        return self.makespan < self.start_makespan
+
+
+# ---------------------------------------------------------------------------
+# exact timing (the exporter's dispatch, in integer milliseconds)
+# ---------------------------------------------------------------------------
+
+# An item of a route's timeline: (kind, advance, extra, dock).
+#   kind 0: a run of the AUV's own actions; the AUV is ready ``advance`` ms later.
+#   kind 1: a transmission (the channel is busy until the AUV is ready again).
+#   kind 2: a refuel of ``advance`` ms served by the ASV at ``dock``, then the
+#           undock (``extra`` ms including its separation).
+_Item = tuple[int, int, int, str]
+
+
+def _ms(value: Fraction) -> int:
+    """A duration as the exporter rounds it, in milliseconds."""
+    return int(round_duration(value) / _GRID)
+
+
+class _Clock:
+    """Exact makespans of schedules, as :func:`export_schedule` (dispatch order) times them."""
+
+    def __init__(self, instance: PlanningInstance) -> None:
+        self.instance = instance
+        mission = instance.mission
+        self.asv_start = mission.asv.start if mission.asv is not None else None
+        self.names = [a.name for a in instance.auvs]
+        self.starts = {a.name: a.start for a in instance.auvs}
+        self.undock = _ms(instance.undock_duration()) + _SEP_MS
+        self._nav: dict[tuple[str, str, str], int] = {}
+        self._visit: dict[tuple[str, int], int] = {}
+        self._send: dict[tuple[str, bool, bool], int] = {}
+        self._refuel: dict[tuple[str, str, str], tuple[int, int]] = {}
+        self._asv: dict[tuple[str | None, str], int] = {}
+
+    def nav(self, auv: str, a: str, b: str) -> int:
+        key = (auv, a, b)
+        v = self._nav.get(key)
+        if v is None:
+            v = _ms(self.instance.nav_duration(auv, a, b)) + _SEP_MS
+            self._nav[key] = v
+        return v
+
+    def visit(self, auv: str, group: int) -> int:
+        key = (auv, group)
+        v = self._visit.get(key)
+        if v is None:
+            option = self.instance.option(auv, group)
+            assert option is not None
+            v = sum(_ms(a.duration) + _SEP_MS for a in option.actions)
+            self._visit[key] = v
+        return v
+
+    def send(self, auv: str, image: bool, sample: bool) -> int:
+        key = (auv, image, sample)
+        v = self._send.get(key)
+        if v is None:
+            actions = self.instance.send_actions(auv, image, sample)
+            v = sum(_ms(a.duration) + _SEP_MS for a in actions)
+            self._send[key] = v
+        return v
+
+    def refuel(self, auv: str, frm: str, dock: str) -> tuple[int, int]:
+        """``(sailing before, refuelling)`` in ms (sailing 0 unless the refuel sails first)."""
+        key = (auv, frm, dock)
+        v = self._refuel.get(key)
+        if v is None:
+            inst = self.instance
+            if inst.refuel_sails_first(auv, frm, dock):
+                v = (self.nav(auv, frm, dock), _ms(inst.refuel_duration(auv, dock, dock)))
+            else:
+                v = (0, _ms(inst.refuel_duration(auv, frm, dock)))
+            self._refuel[key] = v
+        return v
+
+    def asv_sail(self, frm: str | None, dock: str) -> int:
+        """ASV time from ``frm`` (``None``: its start) to being deployed at ``dock``."""
+        key = (frm, dock)
+        v = self._asv.get(key)
+        if v is None:
+            inst = self.instance
+            origin = self.asv_start if frm is None else frm
+            assert origin is not None
+            if origin != dock:
+                v = _ms(inst.asv_nav_duration(origin, dock)) + _SEP_MS
+            else:
+                w = inst.redeploy_waypoint(dock)
+                v = (
+                    _ms(inst.asv_nav_duration(dock, w))
+                    + _ms(inst.asv_nav_duration(w, dock))
+                    + 2 * _SEP_MS
+                )
+            self._asv[key] = v
+        return v
+
+    def items(self, auv: str, route: Sequence[Step]) -> list[_Item]:
+        """The timeline of ``route`` (see ``_Item``)."""
+        out: list[_Item] = []
+        position = self.starts[auv]
+        run = 0
+        for step in route:
+            if step.kind is StepKind.REFUEL:
+                dock = step.waypoint
+                sail, duration = self.refuel(auv, position, dock)
+                run += sail
+                if run:
+                    out.append((0, run, 0, ""))
+                    run = 0
+                out.append((2, duration, self.undock, dock))
+                position = dock
+                continue
+            if position != step.waypoint:
+                run += self.nav(auv, position, step.waypoint)
+                position = step.waypoint
+            if step.kind is StepKind.GOAL:
+                assert step.group is not None
+                run += self.visit(auv, step.group)
+            else:
+                if run:
+                    out.append((0, run, 0, ""))
+                    run = 0
+                out.append((1, self.send(auv, step.send_image, step.send_sample), 0, ""))
+        if run:
+            out.append((0, run, 0, ""))
+        return out
+
+    def dispatch(self, timelines: Sequence[list[_Item]]) -> tuple[int, list[int]]:
+        """``(makespan, end per AUV)`` in ms of the timelines (in fleet order)."""
+        n = len(timelines)
+        ready = [0] * n
+        ptr = [0] * n
+        tc_free = 0
+        asv_free = 0
+        asv_at: str | None = None
+        release: dict[str, int] = {}
+        names = self.names
+        while True:
+            blocked: list[int] = []
+            for i in range(n):
+                seq = timelines[i]
+                p = ptr[i]
+                r = ready[i]
+                while p < len(seq) and seq[p][0] == 0:
+                    r += seq[p][1]
+                    p += 1
+                ptr[i] = p
+                ready[i] = r
+                if p < len(seq):
+                    blocked.append(i)
+            if not blocked:
+                break
+            chosen = blocked[0]
+            if len(blocked) > 1:
+                best: tuple[int, str] | None = None
+                for i in blocked:
+                    kind, _, _, dock = timelines[i][ptr[i]]
+                    if kind == 1:
+                        start = max(ready[i], tc_free)
+                    else:
+                        start = max(
+                            ready[i], asv_free + self.asv_sail(asv_at, dock), release.get(dock, 0)
+                        )
+                    key = (start, names[i])
+                    if best is None or key < best:
+                        best = key
+                        chosen = i
+            kind, advance, extra, dock = timelines[chosen][ptr[chosen]]
+            if kind == 1:
+                start = max(ready[chosen], tc_free)
+                ready[chosen] = tc_free = start + advance
+            else:
+                arrival = asv_free + self.asv_sail(asv_at, dock)
+                start = max(ready[chosen], arrival, release.get(dock, 0))
+                asv_free = start + advance + _SEP_MS
+                asv_at = dock
+                ready[chosen] = release[dock] = start + advance + _SEP_MS + extra
+            ptr[chosen] += 1
+        ends = [r - _SEP_MS if timelines[i] else 0 for i, r in enumerate(ready)]
+        return max(ends, default=0), ends
+
+
+def schedule_makespan_ms(instance: PlanningInstance, schedule: Schedule) -> int:
+    """Makespan in milliseconds of ``schedule`` exported in dispatch order.
+
+    The same number as ``export_schedule(instance, schedule, order="dispatch")
+    .makespan * 1000``, without building the plan (the routes are not checked).
+    """
+    clock = _Clock(instance)
+    timelines = [clock.items(a, schedule.routes.get(a, ())) for a in clock.names]
+    return clock.dispatch(timelines)[0]
+
+
+# ---------------------------------------------------------------------------
+# one chain
+# ---------------------------------------------------------------------------
+
+
+@dataclass
+class _Solution:
+    orders: dict[str, tuple[int, ...]]
+    routes: dict[str, tuple[Step, ...]]
+    timelines: dict[str, list[_Item]]
+    plans: dict[str, StationPlan | None]
+    must: dict[str, bool]
+    makespan: int
+    ends: list[int]
+    cost: float = 0.0
+
+
+@dataclass
+class _Stats:
+    used: int = 0
+    accepted: int = 0
+    improved: int = 0
+    best: int = 0
+    weight: float = 1.0
+    score: float = 0.0
+    uses: int = 0
+
+    def frozen(self) -> OperatorStats:
+        return OperatorStats(self.used, self.accepted, self.improved, self.best, self.weight)
+
+
+@dataclass(frozen=True)
+class _ChainOutcome:
+    """What a chain hands back (picklable)."""
+
+    routes: dict[str, tuple[Step, ...]] | None  # None: the start is the best
+    makespan: int
+    iterations: int
+    evaluations: int
+    operators: dict[str, OperatorStats]
+    trace: tuple[tuple[int, int], ...]
+    stopped: bool
+
+
+class _Chain:
+    """One ALNS run (see the module docstring)."""
+
+    def __init__(
+        self,
+        instance: PlanningInstance,
+        routes: Mapping[str, Sequence[Step]],
+        start_makespan: int,
+        allowed: Mapping[str, Collection[int]] | None,
+        seed: int,
+        params: ImproveParameters,
+    ) -> None:
+        self.instance = instance
+        self.params = params
+        self.rng = random.Random(seed)
+        self.np_rng = np.random.default_rng(seed)
+        self.names = [a.name for a in instance.auvs]
+        self.clock = _Clock(instance)
+        self.planners = {a: RoutePlanner(instance, a) for a in self.names}
+        self.evaluations = 0
+        self.cache: dict[tuple[str, tuple[int, ...], bool], tuple[tuple[Step, ...] | None, float]]
+        self.cache = {}
+        self.verified: set[tuple[str, tuple[Step, ...]]] = set()
+        self.seen: set[tuple[tuple[int, ...], ...]] = set()
+        start_routes = {a: tuple(routes.get(a, ())) for a in self.names}
+        orders = {
+            a: tuple(s.group for s in r if s.group is not None) for a, r in start_routes.items()
+        }
+        # where each group may go: its start AUV, and the AUVs allowed it
+        allowed_sets = {b: set(gs) for b, gs in allowed.items()} if allowed is not None else {}
+        self.hosts: dict[int, tuple[str, ...]] = {}
+        for a, order in orders.items():
+            for g in order:
+                self.hosts[g] = tuple(
+                    b
+                    for b in self.names
+                    if b == a
+                    or (g in allowed_sets.get(b, ()) and instance.option(b, g) is not None)
+                )
+        self._matrices(orders)
+        needs = instance.needs_transmission
+        first_sender = next(
+            (a for a in self.names if any(s.kind is StepKind.TRANSMIT for s in start_routes[a])),
+            None,
+        )
+        must = {a: needs and a == first_sender for a in self.names}
+        timelines = {a: self.clock.items(a, start_routes[a]) for a in self.names}
+        makespan, ends = self.clock.dispatch([timelines[a] for a in self.names])
+        self.current = _Solution(
+            orders=orders,
+            routes=start_routes,
+            timelines=timelines,
+            plans=dict.fromkeys(self.names),
+            must=must,
+            makespan=makespan,
+            ends=ends,
+        )
+        self.current.cost = self._cost(makespan, ends)
+        self.start = self.current
+        for a in self.names:
+            self.verified.add((a, start_routes[a]))
+        self.seen.add(self._signature(orders))
+        # the best so far: the start itself, at its own (exported) makespan
+        self.best: _Solution | None = None
+        self.best_key: tuple[int, float] = (start_makespan, -1.0)
+        if makespan < start_makespan:  # dispatch beats the start's planned order
+            self.best = self.current
+            self.best_key = (makespan, self.current.cost)
+        self.trace: list[tuple[int, int]] = [(0, self.best_key[0])]
+        self.destroy = {name: _Stats() for name in DESTROY_OPERATORS}
+        self.repair = {name: _Stats() for name in REPAIR_OPERATORS}
+        self.local = _Stats()
+        self.visits = sum(len(o) for o in orders.values())
+
+    # -- data ------------------------------------------------------------------
+
+    def _matrices(self, orders: Mapping[str, tuple[int, ...]]) -> None:
+        """Travel-time matrices per AUV over its start and the waypoints it may visit."""
+        inst = self.instance
+        groups = sorted(self.hosts)
+        self.waypoint = {g: inst.groups[g].waypoint for g in groups}
+        self.index: dict[str, dict[str, int]] = {}
+        self.matrix: dict[str, np.ndarray] = {}
+        self.service: dict[str, dict[int, float]] = {}
+        for a in self.names:
+            planner = self.planners[a]
+            mine = [g for g in groups if a in self.hosts[g]]
+            labels = [planner.start]
+            stations = [*inst.mission.dock_waypoints]
+            if inst.can_transmit(a) and inst.transmission_centre is not None:
+                stations.append(inst.transmission_centre)
+            for w in [*(self.waypoint[g] for g in mine), *stations]:
+                if w not in labels:
+                    labels.append(w)
+            self.index[a] = {w: i for i, w in enumerate(labels)}
+            self.matrix[a] = np.array(
+                [[planner.travel_time(x, y) for y in labels] for x in labels], dtype=float
+            )
+            self.service[a] = {g: self.clock.visit(a, g) / 1000 for g in mine}
+        # spatial relatedness between groups (exact distances as floats)
+        self.group_list = groups
+        self.group_pos = {g: i for i, g in enumerate(groups)}
+        mission = inst.mission
+        dist = np.full((len(groups), len(groups)), _INF)
+        for i, g in enumerate(groups):
+            for j, h in enumerate(groups):
+                wg, wh = self.waypoint[g], self.waypoint[h]
+                if wg == wh:
+                    dist[i, j] = 0.0
+                elif mission.has_distance(wg, wh):
+                    dist[i, j] = float(inst.distance(wg, wh))
+        self.distance = dist
+        self.region: dict[int, str] = {}
+        regions = {mission.waypoint(self.waypoint[g]).region for g in groups}
+        for g in groups:
+            w = self.waypoint[g]
+            if len(regions) > 1:
+                self.region[g] = f"region {mission.waypoint(w).region}"
+            else:
+                self.region[g] = f"dock {mission.refuel_dock(w)}"
+        self.starts_at = {
+            a: {
+                g
+                for g in groups
+                if self.waypoint[g] == self.planners[a].start
+                and (o := inst.option(a, g)) is not None
+                and o.must_navigate_in
+            }
+            for a in self.names
+        }
+
+    def _signature(self, orders: Mapping[str, tuple[int, ...]]) -> tuple[tuple[int, ...], ...]:
+        return tuple(orders[a] for a in self.names)
+
+    def _cost(self, makespan: int, ends: Sequence[int]) -> float:
+        if len(ends) <= 1:
+            return float(makespan)
+        return makespan + 0.1 * sum(ends) / len(ends)
+
+    def _skeleton(self, a: str, removed: Collection[int]) -> list[tuple[int, int]]:
+        """The current route of ``a`` without ``removed``, as ``(group or -1, waypoint index)``.
+
+        Refuel and transmission steps stay as fixed nodes, so that insertion
+        costs see where the AUV really is (the stations are re-planned later).
+        """
+        index = self.index[a]
+        out: list[tuple[int, int]] = []
+        for step in self.current.routes[a]:
+            if step.group is None:
+                w = index.get(step.waypoint)
+                if w is not None:
+                    out.append((-1, w))
+            elif step.group not in removed:
+                out.append((step.group, index[step.waypoint]))
+        return out
+
+    def _nodes(self, skeleton: Sequence[tuple[int, int]]) -> np.ndarray:
+        return np.array([0, *(w for _, w in skeleton)], dtype=np.intp)
+
+    # -- destroy ---------------------------------------------------------------
+
+    def _removal_size(self) -> int:
+        p = self.params
+        top = max(p.min_remove, min(p.max_remove, int(p.max_remove_fraction * self.visits)))
+        return min(self.visits, self.rng.randint(p.min_remove, top))
+
+    def _visits(self, orders: Mapping[str, Sequence[int]]) -> list[tuple[str, int]]:
+        return [(a, g) for a in self.names for g in orders[a]]
+
+    def _destroy(self, name: str, q: int) -> set[int]:
+        orders = self.current.orders
+        visits = self._visits(orders)
+        rng = self.rng
+        if not visits:
+            return set()
+        if name == "random":
+            return {g for _, g in rng.sample(visits, q)}
+        if name == "worst":
+            savings: list[float] = []
+            owners: list[int] = []
+            for a in self.names:
+                skeleton = self._skeleton(a, ())
+                if not skeleton:
+                    continue
+                nodes = self._nodes(skeleton)
+                t = self.matrix[a]
+                s = t[nodes[:-1], nodes[1:]].copy()
+                s[:-1] += t[nodes[1:-1], nodes[2:]] - t[nodes[:-2], nodes[2:]]
+                for (g, _), saving in zip(skeleton, s.tolist(), strict=True):
+                    if g >= 0:
+                        savings.append(saving)
+                        owners.append(g)
+            ranked = [owners[i] for i in np.argsort(-np.array(savings), kind="stable")]
+            return self._biased_pick(ranked, q, self.params.worst_power)
+        if name == "related":
+            _, seed = rng.choice(visits)
+            row = self.distance[self.group_pos[seed]]
+            others = [g for _, g in visits if g != seed]
+            others.sort(key=lambda g: (row[self.group_pos[g]], g))
+            return {seed} | self._biased_pick(others, q - 1, self.params.related_power)
+        # operators on one route
+        routes = [a for a in self.names if orders[a]]
+        weights = [len(orders[a]) for a in routes]
+        a = rng.choices(routes, weights=weights)[0]
+        order = orders[a]
+        n = len(order)
+        q = min(q, n)
+        if name == "segment":
+            i = rng.randrange(n - q + 1)
+            return set(order[i : i + q])
+        if name == "refuel":
+            route = self.current.routes[a]
+            marks = []  # visits before each refuel
+            k = 0
+            for step in route:
+                if step.kind is StepKind.GOAL:
+                    k += 1
+                elif step.kind is StepKind.REFUEL:
+                    marks.append(k)
+            if not marks:
+                i = rng.randrange(n - q + 1)
+            else:
+                centre = rng.choice(marks)
+                i = min(max(0, centre - q // 2), n - q)
+            return set(order[i : i + q])
+        # area: a run of the visits of one region (or dock) of the route
+        seed = rng.choice(order)
+        members = [g for g in order if self.region[g] == self.region[seed]]
+        cap = max(q, self.params.max_remove)
+        if len(members) > cap:
+            i = min(max(0, members.index(seed) - cap // 2), len(members) - cap)
+            members = members[i : i + cap]
+        return set(members)
+
+    def _biased_pick(self, ranked: list[int], q: int, power: float) -> set[int]:
+        """``q`` of ``ranked``, the first ones most likely (``floor(len * u**power)``)."""
+        left = list(ranked)
+        out: set[int] = set()
+        while left and len(out) < q:
+            i = int(len(left) * self.rng.random() ** power)
+            out.add(left.pop(min(i, len(left) - 1)))
+        return out
+
+    # -- repair ----------------------------------------------------------------
+
+    def _repair(self, name: str, removed: Collection[int]) -> dict[str, tuple[int, ...]]:
+        """Reinsert ``removed`` into the current routes (see "Repair operators")."""
+        skeletons = {a: self._skeleton(a, removed) for a in self.names}
+        node_arrays = {a: self._nodes(skeletons[a]) for a in self.names}
+        multi = len(self.names) > 1
+        length: dict[str, float] = {}
+        if multi:
+            cur = self.current
+            for i, a in enumerate(self.names):
+                full = self._travel(a, self._skeleton(a, ()))
+                gone = sum(self.service[a][g] for g in cur.orders[a] if g in removed)
+                length[a] = cur.ends[i] / 1000 - full + self._travel(a, skeletons[a]) - gone
+        noise = self.params.noise if name == "greedy-noise" else 0.0
+        names = self.names
+
+        def options(g: int) -> list[tuple[float, int, int]]:
+            """Cost, AUV (position in the fleet) and skeleton position of the
+            best insertions of ``g`` per AUV (the two best for regret), cheapest first."""
+            out: list[tuple[float, int, int]] = []
+            top = max(length.values()) if multi else 0.0
+            for a in self.hosts[g]:
+                skeleton = skeletons[a]
+                nodes = node_arrays[a]
+                v = self.index[a][self.waypoint[g]]
+                t = self.matrix[a]
+                d = t[nodes, v].copy()
+                if skeleton:
+                    d[:-1] += t[v, nodes[1:]] - t[nodes[:-1], nodes[1:]]
+                if g in self.starts_at[a]:
+                    d[0] = _INF  # exploring needs navigating into the waypoint first
+                cost = d
+                if multi:
+                    lengthen = np.maximum(0.0, length[a] + d + self.service[a][g] - top)
+                    cost = self.params.travel_weight * d + lengthen
+                if noise:
+                    cost = cost * (1.0 + noise * self.np_rng.uniform(-1.0, 1.0, len(cost)))
+                k = names.index(a)
+                j = int(np.argmin(cost))
+                out.append((float(cost[j]), k, j))
+                if name == "regret" and len(cost) > 1:
+                    cost[j] = _INF
+                    j2 = int(np.argmin(cost))
+                    out.append((float(cost[j2]), k, j2))
+            out.sort()
+            return out
+
+        def insert(g: int, k: int, j: int) -> None:
+            a = names[k]
+            v = self.index[a][self.waypoint[g]]
+            nodes = node_arrays[a]
+            if multi:
+                t = self.matrix[a]
+                added = t[nodes[j], v]
+                if j + 1 < len(nodes):
+                    added += t[v, nodes[j + 1]] - t[nodes[j], nodes[j + 1]]
+                length[a] += float(added) + self.service[a][g]
+            skeletons[a].insert(j, (g, v))
+            node_arrays[a] = np.insert(nodes, j + 1, v)
+
+        # the removed visits in route order, then shuffled for the greedy repairs
+        left = [g for a in names for g in self.current.orders[a] if g in removed]
+        if name == "regret":
+            while left:
+                best: tuple[float, float, int, int, int] | None = None
+                for g in left:
+                    opts = options(g)
+                    regret = (opts[1][0] - opts[0][0]) if len(opts) > 1 else _INF
+                    key = (-regret, opts[0][0], g, opts[0][1], opts[0][2])
+                    if best is None or key < best:
+                        best = key
+                assert best is not None
+                _, _, g, k, j = best
+                insert(g, k, j)
+                left.remove(g)
+        else:
+            self.rng.shuffle(left)
+            for g in left:
+                _, k, j = options(g)[0]
+                insert(g, k, j)
+        return {a: tuple(g for g, _ in skeletons[a] if g >= 0) for a in names}
+
+    def _travel(self, a: str, skeleton: Sequence[tuple[int, int]]) -> float:
+        if not skeleton:
+            return 0.0
+        nodes = self._nodes(skeleton)
+        return float(self.matrix[a][nodes[:-1], nodes[1:]].sum())
+
+    # -- evaluation ------------------------------------------------------------
+
+    def _plan(
+        self, a: str, order: tuple[int, ...], must: bool
+    ) -> tuple[tuple[Step, ...] | None, float, StationPlan | None]:
+        key = (a, order, must)
+        hit = self.cache.get(key)
+        if hit is not None:
+            return hit[0], hit[1], None
+        current = self.current.orders[a]
+        shared = 0
+        for x, y in zip(current, order, strict=False):
+            if x != y:
+                break
+            shared += 1
+        plan = self.planners[a].stations(order, must, resume=self.current.plans[a], shared=shared)
+        self.evaluations += 1
+        if len(self.cache) >= self.params.cache_size:
+            self.cache.pop(next(iter(self.cache)))
+        self.cache[key] = (plan.steps, plan.estimate)
+        return plan.steps, plan.estimate, plan
+
+    def _evaluate(self, orders: Mapping[str, tuple[int, ...]]) -> _Solution | None:
+        cur = self.current
+        changed = [a for a in self.names if orders[a] != cur.orders[a]]
+        if not changed:
+            return None
+        must = dict(cur.must)
+        routes = dict(cur.routes)
+        plans = dict(cur.plans)
+        for a in changed:
+            steps, _, plan = self._plan(a, orders[a], must[a])
+            if steps is None and must[a]:
+                steps, _, plan = self._plan(a, orders[a], False)
+                must[a] = False
+            if steps is None:
+                return None
+            routes[a] = steps
+            plans[a] = plan
+        if self.instance.needs_transmission and not any(
+            s.kind is StepKind.TRANSMIT for a in self.names for s in routes[a]
+        ):
+            chosen: tuple[float, str, tuple[Step, ...], StationPlan | None] | None = None
+            for a in changed:
+                if not self.instance.can_transmit(a):
+                    continue
+                steps, estimate, plan = self._plan(a, orders[a], True)
+                if steps is not None and (chosen is None or estimate < chosen[0]):
+                    chosen = (estimate, a, steps, plan)
+            if chosen is None:
+                return None
+            _, a, steps, plan = chosen
+            routes[a], plans[a], must[a] = steps, plan, True
+        timelines = dict(cur.timelines)
+        for a in changed:
+            timelines[a] = self.clock.items(a, routes[a])
+        makespan, ends = self.clock.dispatch([timelines[a] for a in self.names])
+        out = _Solution(dict(orders), routes, timelines, plans, must, makespan, ends)
+        out.cost = self._cost(makespan, ends)
+        return out
+
+    def _exact(self, solution: _Solution) -> bool:
+        """Whether every route of ``solution`` passes the exact route rules."""
+        for a in self.names:
+            key = (a, solution.routes[a])
+            if key in self.verified:
+                continue
+            if not evaluate_route(self.instance, a, solution.routes[a]).feasible:
+                return False
+            self.verified.add(key)
+        return True
+
+    def _offer(self, candidate: _Solution, temperature: float, iteration: int) -> tuple[int, bool]:
+        """Accept or reject ``candidate``: ``(score index or -1, new best)``."""
+        signature = self._signature(candidate.orders)
+        fresh = signature not in self.seen
+        self.seen.add(signature)
+        key = (candidate.makespan, candidate.cost)
+        if key < self.best_key:
+            if not self._exact(candidate):
+                return -1, False
+            self.best = candidate
+            self.best_key = key
+            self.current = candidate
+            self.trace.append((iteration, candidate.makespan))
+            return 0, True
+        delta = candidate.cost - self.current.cost
+        if delta < 0:
+            self.current = candidate
+            return (1 if fresh else -2), False
+        if delta == 0 or (temperature > 0 and self.rng.random() < math.exp(-delta / temperature)):
+            self.current = candidate
+            return (2 if fresh else -2), False
+        return -1, False
+
+    # -- the loop ----------------------------------------------------------------
+
+    def _draw(self, stats: Mapping[str, _Stats]) -> str:
+        names = list(stats)
+        return self.rng.choices(names, weights=[stats[n].weight for n in names])[0]
+
+    def _adapt(self) -> None:
+        r = self.params.reaction
+        for table in (self.destroy, self.repair):
+            for s in table.values():
+                if s.uses:
+                    s.weight = max(0.05, s.weight * (1 - r) + r * s.score / s.uses)
+                s.score = 0.0
+                s.uses = 0
+
+    def run(self, iterations: int, should_stop: Callable[[], bool] | None) -> _ChainOutcome:
+        p = self.params
+        base = float(self.best_key[0])
+        t0 = p.start_temperature * base / math.log(2)
+        t1 = p.end_temperature * base / math.log(2)
+        done = 0
+        stopped = False
+        cycle = max(1, p.cycle)
+        target_ms = None if p.target is None else math.floor(p.target * 1000)
+        for it in range(iterations):
+            if should_stop is not None and should_stop():
+                stopped = True
+                break
+            if target_ms is not None and self.best_key[0] <= target_ms:
+                break  # nothing shorter exists
+            if p.patience is not None and self.trace and it - self.trace[-1][0] >= p.patience:
+                break  # no new best for `patience` iterations
+            done = it + 1
+            if self.visits == 0:
+                continue
+            phase = it % cycle
+            if phase == 0 and it > 0:  # a new cooling cycle starts from the best
+                self.current = self.best if self.best is not None else self.start
+            frac = phase / max(1, cycle - 1)
+            temperature = t0 * (t1 / t0) ** frac if t0 > 0 else 0.0
+            dname = self._draw(self.destroy)
+            rname = self._draw(self.repair)
+            removed = self._destroy(dname, self._removal_size())
+            candidate = self._evaluate(self._repair(rname, removed))
+            d, r = self.destroy[dname], self.repair[rname]
+            d.used += 1
+            r.used += 1
+            d.uses += 1
+            r.uses += 1
+            if candidate is not None:
+                previous = self.current.cost
+                before = self.current.orders
+                outcome, new_best = self._offer(candidate, temperature, done)
+                if outcome != -1:
+                    for s in (d, r):
+                        s.accepted += 1
+                        if candidate.cost < previous:
+                            s.improved += 1
+                        if new_best:
+                            s.best += 1
+                        if outcome >= 0:
+                            s.score += p.scores[outcome]
+                if new_best and p.local_search:
+                    moved = [a for a in self.names if candidate.orders[a] != before[a]]
+                    self._local_search(done, moved)
+            if done % p.segment == 0:
+                self._adapt()
+        routes = None if self.best is None else dict(self.best.routes)
+        operators = {f"destroy:{k}": v.frozen() for k, v in self.destroy.items()}
+        operators.update({f"repair:{k}": v.frozen() for k, v in self.repair.items()})
+        operators["local-search"] = self.local.frozen()
+        return _ChainOutcome(
+            routes=routes,
+            makespan=self.best_key[0],
+            iterations=done,
+            evaluations=self.evaluations,
+            operators=operators,
+            trace=tuple(self.trace),
+            stopped=stopped,
+        )
+
+    def _local_search(self, iteration: int, auvs: list[str]) -> None:
+        """2-opt / or-opt on travel times of the best's routes, evaluated exactly."""
+        orders = dict(self.current.orders)
+        changed = False
+        for a in auvs:
+            better = tuple(self.planners[a].improve_order(orders[a]))
+            if better != orders[a]:
+                orders[a] = better
+                changed = True
+        if not changed:
+            return
+        self.local.used += 1
+        candidate = self._evaluate(orders)
+        if candidate is None:
+            return
+        _, new_best = self._offer(candidate, 0.0, iteration)
+        if new_best:
+            self.local.accepted += 1
+            self.local.improved += 1
+            self.local.best += 1
+
+
+# ---------------------------------------------------------------------------
+# processes
+# ---------------------------------------------------------------------------
+
+_STOP: Any = None
+
+
+def _worker_init(stop: Any) -> None:
+    global _STOP
+    _STOP = stop
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
+
+
+def _mission_fields(mission: Mission) -> dict[str, Any]:
+    """The mission's fields, read-only mappings as dicts (so that they pickle)."""
+    out: dict[str, Any] = {}
+    for f in fields(mission):
+        value = getattr(mission, f.name)
+        if isinstance(value, MappingProxyType):
+            value = dict(value)
+        out[f.name] = value
+    return out
+
+
+def _chain_in_process(
+    mission: dict[str, Any],
+    routes: dict[str, tuple[Step, ...]],
+    start_makespan: int,
+    allowed: dict[str, tuple[int, ...]] | None,
+    seed: int,
+    params: ImproveParameters,
+    iterations: int,
+) -> _ChainOutcome:
+    instance = compile_instance(Mission(**mission))
+    stop = _STOP
+    should_stop = None if stop is None else stop.is_set
+    chain = _Chain(instance, routes, start_makespan, allowed, seed, params)
+    return chain.run(iterations, should_stop)
+
+
+def _chain_seed(seed: int, chain: int) -> int:
+    if chain == 0:
+        return seed
+    state = np.random.SeedSequence([seed & 0xFFFFFFFF, chain]).generate_state(2)
+    return int(state[0]) << 32 | int(state[1])
+
+
+def _run_chains(
+    instance: PlanningInstance,
+    routes: dict[str, tuple[Step, ...]],
+    start_makespan: int,
+    allowed: dict[str, tuple[int, ...]] | None,
+    seed: int,
+    params: ImproveParameters,
+    iterations: int,
+    workers: int,
+    should_stop: Callable[[], bool] | None,
+) -> list[_ChainOutcome]:
+    methods = multiprocessing.get_all_start_methods()
+    context: multiprocessing.context.BaseContext
+    if "forkserver" in methods:
+        context = multiprocessing.get_context("forkserver")
+        # the server imports cpfleet once; every worker forked from it inherits it
+        context.set_forkserver_preload([__name__])
+    else:  # pragma: no cover - platforms without fork
+        context = multiprocessing.get_context("spawn")
+    stop = context.Event()
+    mission = _mission_fields(instance.mission)
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_worker_init, initargs=(stop,)
+    ) as pool:
+        futures: list[Future[_ChainOutcome]] = [
+            pool.submit(
+                _chain_in_process,
+                mission,
+                routes,
+                start_makespan,
+                allowed,
+                _chain_seed(seed, i),
+                params,
+                iterations,
+            )
+            for i in range(workers)
+        ]
+        pending = set(futures)
+        try:
+            while pending:
+                _, pending = wait(pending, timeout=0.05, return_when=FIRST_COMPLETED)
+                if should_stop is not None and not stop.is_set() and should_stop():
+                    stop.set()
+        except BaseException:  # e.g. KeyboardInterrupt: let the workers end at once
+            stop.set()
+            raise
+        return [f.result() for f in futures]
+
+
+# ---------------------------------------------------------------------------
+# entry point
+# ---------------------------------------------------------------------------
+
+
+def improve_schedule(
+    instance: PlanningInstance,
+    schedule: Schedule,
+    *,
+    allowed: Mapping[str, Collection[int]] | None = None,
+    seed: int = 0,
+    iterations: int = 1000,
+    workers: int = 1,
+    should_stop: Callable[[], bool] | None = None,
+    params: ImproveParameters | None = None,
+) -> ImproveResult:
+    """Improve ``schedule`` by adaptive large-neighbourhood search (see the module docstring).
+
+    Parameters
+    ----------
+    instance
+        The compiled mission.
+    schedule
+        A complete schedule whose routes are valid (every group visited once,
+        a transmission when the mission needs one); planned start times, when
+        every refuel and transmission has one, give the start's own makespan
+        (its ``"auto"`` export).
+    allowed
+        Visit groups each AUV may do; a group moves only to an AUV allowed it.
+        ``None``: every group stays with its AUV.
+    seed
+        Seed of the random choices.
+    iterations
+        The work budget: destroy-repair iterations per chain (``>= 0``).
+    workers
+        Independent chains, run in as many processes when above 1.
+    should_stop
+        Polled once per iteration; when it returns true the best schedule so
+        far is returned.
+    params
+        Tuning (:class:`ImproveParameters`).
+
+    Returns
+    -------
+    ImproveResult
+        The best schedule (never worse than ``schedule``), with statistics.
+
+    Raises
+    ------
+    ValueError
+        For a negative budget or fewer than one worker.
+    ScheduleError
+        When ``schedule`` itself does not export.
+    """
+    t0 = time.perf_counter()
+    if iterations < 0:
+        raise ValueError(f"iterations must be >= 0, got {iterations!r}")
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers!r}")
+    params = params if params is not None else ImproveParameters()
+    start_export = export_schedule(instance, schedule)
+    start_makespan = start_export.makespan
+    start_ms = int(start_makespan / _GRID)
+    names = [a.name for a in instance.auvs]
+    routes = {a: tuple(schedule.routes.get(a, ())) for a in names}
+    allowed_t = None if allowed is None else {a: tuple(sorted(g)) for a, g in allowed.items()}
+
+    if workers == 1 or iterations == 0:
+        chain = _Chain(instance, routes, start_ms, allowed_t, seed, params)
+        outcomes = [chain.run(iterations, should_stop)]
+    else:
+        outcomes = _run_chains(
+            instance, routes, start_ms, allowed_t, seed, params, iterations, workers, should_stop
+        )
+    winner = min(range(len(outcomes)), key=lambda i: (outcomes[i].makespan, i))
+    outcome = outcomes[winner]
+    best_schedule = schedule
+    makespan = start_makespan
+    if outcome.routes is not None:
+        candidate = Schedule(outcome.routes)
+        try:
+            exported = export_schedule(instance, candidate, order="dispatch")
+        except ScheduleError:  # pragma: no cover - every best route is checked exactly
+            exported = None
+        if exported is not None and exported.makespan < start_makespan:
+            best_schedule = exported.timed_schedule(candidate)
+            makespan = exported.makespan
+    trace = tuple((i, Fraction(ms) * _GRID) for i, ms in outcome.trace)
+    return ImproveResult(
+        schedule=best_schedule,
+        makespan=makespan,
+        start_makespan=start_makespan,
+        iterations=outcome.iterations,
+        evaluations=outcome.evaluations,
+        operators=MappingProxyType(dict(outcome.operators)),
+        trace=trace,
+        chain=winner,
+        chains=len(outcomes),
+        stopped=any(o.stopped for o in outcomes),
+        seconds=time.perf_counter() - t0,
+    )

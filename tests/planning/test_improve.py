@@ -1,0 +1,295 @@
+"""The ALNS improvement stage: reproducible, never worse, always valid, within ``allowed``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from cpfleet.checker import check_plan
+from cpfleet.pddl.problem_writer import problem_to_pddl
+from cpfleet.planning.allocation import Allocation, allocate
+from cpfleet.planning.export import export_schedule
+from cpfleet.planning.heuristic import RoutePlanner, construct_schedule
+from cpfleet.planning.improve import (
+    DESTROY_OPERATORS,
+    REPAIR_OPERATORS,
+    ImproveParameters,
+    ImproveResult,
+    improve_schedule,
+    schedule_makespan_ms,
+)
+from cpfleet.planning.instance import PlanningInstance, StepKind, compile_instance
+from cpfleet.planning.routes import coverage_problems
+from cpfleet.planning.schedule import Schedule
+from cpfleet.resources import domain_path
+from cpfleet.scenarios import load_preset
+from cpfleet.val import val_check_plan
+
+
+@dataclass(frozen=True)
+class Case:
+    instance: PlanningInstance
+    allocation: Allocation
+    start: Schedule
+
+    @property
+    def joint(self) -> dict[str, list[int]]:
+        inst = self.instance
+        return {
+            a.name: [g.index for g in inst.groups if inst.option(a.name, g.index) is not None]
+            for a in inst.auvs
+        }
+
+
+def _case(name: str, robots: int | None = None) -> Case:
+    mission = load_preset(name) if robots is None else load_preset(name, robots=robots)
+    instance = compile_instance(mission)
+    allocation = allocate(instance, seed=0)
+    start = construct_schedule(instance, allocation.groups).schedule
+    return Case(instance, allocation, start)
+
+
+@pytest.fixture(scope="module")
+def demo() -> Case:
+    return _case("demo")
+
+
+@pytest.fixture(scope="module")
+def single() -> Case:
+    return _case("problem_1", robots=1)
+
+
+def _routes(schedule: Schedule) -> dict[str, tuple[object, ...]]:
+    return {a: tuple((s, s.start) for s in r) for a, r in schedule.routes.items()}
+
+
+def _assert_valid(case: Case, result: ImproveResult) -> None:
+    """The result exports, passes the checker, covers the goals and reports its makespan."""
+    assert coverage_problems(case.instance, result.schedule) == []
+    exported = export_schedule(case.instance, result.schedule)
+    assert exported.makespan == result.makespan
+    assert result.makespan <= result.start_makespan
+    assert result.trace[0] == (0, result.start_makespan)
+    assert result.trace[-1][1] == result.makespan
+    made = [m for _, m in result.trace]
+    assert made == sorted(made, reverse=True)
+    report = check_plan(domain_path(), problem_to_pddl(case.instance.mission), exported.plan)
+    assert report.valid, report.report(5)
+
+
+def test_same_seed_and_budget_give_the_same_schedule(single: Case) -> None:
+    runs = [
+        improve_schedule(
+            single.instance,
+            single.start,
+            allowed=single.allocation.allowed(),
+            seed=7,
+            iterations=150,
+        )
+        for _ in range(2)
+    ]
+    assert runs[0].makespan == runs[1].makespan
+    assert _routes(runs[0].schedule) == _routes(runs[1].schedule)
+    assert runs[0].trace == runs[1].trace
+    assert runs[0].evaluations == runs[1].evaluations
+    assert runs[0].operators == runs[1].operators
+
+
+def test_a_larger_budget_continues_the_same_search(single: Case) -> None:
+    """Nothing depends on the budget: a short run is the start of a longer one."""
+
+    def run(iterations: int) -> ImproveResult:
+        return improve_schedule(
+            single.instance,
+            single.start,
+            allowed=single.allocation.allowed(),
+            seed=11,
+            iterations=iterations,
+            params=ImproveParameters(cycle=60),  # a few cooling cycles
+        )
+
+    short, long = run(100), run(250)
+    assert long.makespan <= short.makespan
+    assert short.trace == tuple(p for p in long.trace if p[0] <= 100)
+    _assert_valid(single, long)
+
+
+def test_improves_a_single_auv_route_and_stays_valid(single: Case) -> None:
+    result = improve_schedule(
+        single.instance,
+        single.start,
+        allowed=single.allocation.allowed(),
+        seed=0,
+        iterations=300,
+    )
+    assert result.iterations == 300
+    assert result.evaluations > 0
+    assert result.makespan < result.start_makespan  # the heuristic's route has slack
+    assert result.improved
+    _assert_valid(single, result)
+    names = {f"destroy:{d}" for d in DESTROY_OPERATORS} | {f"repair:{r}" for r in REPAIR_OPERATORS}
+    assert names <= set(result.operators)
+    assert sum(result.operators[f"destroy:{d}"].used for d in DESTROY_OPERATORS) == 300
+    assert sum(result.operators[f"repair:{r}"].used for r in REPAIR_OPERATORS) == 300
+
+
+def test_local_search_option_keeps_the_result_valid(single: Case) -> None:
+    result = improve_schedule(
+        single.instance,
+        single.start,
+        allowed=single.allocation.allowed(),
+        seed=2,
+        iterations=150,
+        params=ImproveParameters(local_search=True),
+    )
+    assert result.operators["local-search"].used > 0
+    _assert_valid(single, result)
+
+
+@pytest.mark.parametrize("mode", ["ga", "joint"])
+def test_never_worse_and_valid_with_several_auvs(demo: Case, mode: str) -> None:
+    allowed = demo.allocation.allowed() if mode == "ga" else demo.joint
+    result = improve_schedule(demo.instance, demo.start, allowed=allowed, seed=1, iterations=200)
+    _assert_valid(demo, result)
+
+
+def test_the_makespan_is_the_exporters(demo: Case, single: Case) -> None:
+    """The search's own timing is the exporter's dispatch, to the millisecond."""
+    for case in (demo, single):
+        dispatch = export_schedule(case.instance, case.start, order="dispatch")
+        assert schedule_makespan_ms(case.instance, case.start) == dispatch.makespan * 1000
+    three = _case("problem_3", robots=3)
+    result = improve_schedule(
+        three.instance, three.start, allowed=three.joint, seed=2, iterations=40
+    )
+    _assert_valid(three, result)
+    for schedule in (three.start, result.schedule):
+        dispatch = export_schedule(three.instance, schedule, order="dispatch")
+        assert schedule_makespan_ms(three.instance, schedule) == dispatch.makespan * 1000
+
+
+def test_moves_stay_within_allowed(demo: Case) -> None:
+    inst = demo.instance
+    a, b = (x.name for x in inst.auvs)
+    # every visit on the first AUV: moving some to the idle second one pays
+    skewed = construct_schedule(inst, {a: demo.joint[a], b: []}).schedule
+    start = skewed.allocation()
+    kept = improve_schedule(inst, skewed, allowed=None, seed=3, iterations=100)
+    assert {x: set(g) for x, g in kept.schedule.allocation().items()} == {
+        x: set(g) for x, g in start.items()
+    }
+    allowed = {a: demo.joint[a], b: demo.joint[b][::2]}
+    moved = improve_schedule(inst, skewed, allowed=allowed, seed=3, iterations=200)
+    _assert_valid(demo, moved)
+    final = moved.schedule.allocation()
+    assert final[b], "some visits should move to the idle AUV"
+    assert moved.makespan < kept.makespan
+    for auv, groups in final.items():
+        for g in groups:
+            assert g in start[auv] or g in allowed[auv], (auv, g)
+
+
+def test_should_stop_at_once_returns_the_start(single: Case) -> None:
+    result = improve_schedule(
+        single.instance,
+        single.start,
+        allowed=single.allocation.allowed(),
+        seed=0,
+        iterations=1000,
+        should_stop=lambda: True,
+    )
+    assert result.stopped
+    assert result.iterations == 0
+    assert result.schedule is single.start
+    assert result.makespan == result.start_makespan
+    assert result.makespan == export_schedule(single.instance, single.start).makespan
+
+
+def test_should_stop_is_polled_every_iteration(single: Case) -> None:
+    polls = 0
+
+    def stop() -> bool:
+        nonlocal polls
+        polls += 1
+        return polls > 25
+
+    result = improve_schedule(
+        single.instance,
+        single.start,
+        allowed=single.allocation.allowed(),
+        seed=0,
+        iterations=1000,
+        should_stop=stop,
+    )
+    assert result.stopped
+    assert result.iterations == 25
+    _assert_valid(single, result)
+
+
+def test_zero_budget_and_bad_arguments(single: Case) -> None:
+    result = improve_schedule(single.instance, single.start, iterations=0)
+    assert result.schedule is single.start and not result.stopped
+    with pytest.raises(ValueError, match="iterations"):
+        improve_schedule(single.instance, single.start, iterations=-1)
+    with pytest.raises(ValueError, match="workers"):
+        improve_schedule(single.instance, single.start, workers=0)
+
+
+def test_two_workers_are_reproducible_and_no_worse_than_one(single: Case) -> None:
+    def run(workers: int) -> ImproveResult:
+        return improve_schedule(
+            single.instance,
+            single.start,
+            allowed=single.allocation.allowed(),
+            seed=4,
+            iterations=120,
+            workers=workers,
+        )
+
+    one = run(1)
+    two = [run(2), run(2)]
+    assert two[0].chains == 2
+    assert two[0].makespan == two[1].makespan
+    assert _routes(two[0].schedule) == _routes(two[1].schedule)
+    assert two[0].makespan <= one.makespan  # chain 0 is the one-worker run
+    if two[0].chain == 0:
+        assert _routes(two[0].schedule) == _routes(one.schedule)
+    _assert_valid(single, two[0])
+
+
+def test_val_accepts_an_improved_plan(single: Case, validate_binary: Path) -> None:
+    del validate_binary  # VAL must be installed
+    result = improve_schedule(
+        single.instance,
+        single.start,
+        allowed=single.allocation.allowed(),
+        seed=5,
+        iterations=100,
+    )
+    assert result.improved
+    plan = export_schedule(single.instance, result.schedule).plan
+    verdict = val_check_plan(
+        domain_path().read_text(), problem_to_pddl(single.instance.mission), plan.to_text(3)
+    )
+    assert verdict.valid, verdict.reason
+
+
+def test_route_planner_resumes_to_the_same_route(single: Case) -> None:
+    inst = single.instance
+    auv = inst.auvs[0].name
+    planner = RoutePlanner(inst, auv)
+    route = single.start.routes[auv]
+    order = [s.group for s in route if s.group is not None]
+    must = any(s.kind is StepKind.TRANSMIT for s in route)
+    first = planner.stations(order, must)
+    assert first.steps is not None and first.failed == -1
+    changed = order[:10] + list(reversed(order[10:]))
+    fresh = planner.stations(changed, must)
+    resumed = planner.stations(changed, must, resume=first, shared=10)
+    assert fresh.steps == resumed.steps
+    assert fresh.estimate == resumed.estimate
+    assert planner.improve_order(order) != [] and sorted(planner.improve_order(order)) == sorted(
+        order
+    )

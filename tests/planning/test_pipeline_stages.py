@@ -1,0 +1,60 @@
+"""The solve pipeline's stages: the improvement stage shortens the heuristic's
+plan, and the default solve is reproducible.
+
+The budget's clock is frozen in the reproducibility test, so that only the
+work counts (the improvement stage's iterations, CP-SAT's deterministic time)
+bound the stages, as on an idle machine; no test asserts a wall-clock time.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import pytest
+
+from cpfleet import solve
+from cpfleet.planning.allocation import allocate
+from cpfleet.planning.export import export_schedule
+from cpfleet.planning.heuristic import construct_schedule
+from cpfleet.planning.instance import compile_instance
+from cpfleet.scenarios import load_preset
+
+
+class _FrozenTime:
+    """The ``time`` module as :mod:`cpfleet.budget` sees it, with a clock that stands still."""
+
+    def perf_counter(self) -> float:
+        return 0.0
+
+
+def test_the_improvement_stage_shortens_the_heuristic_plan() -> None:
+    mission = load_preset("problem_1", 1)
+    instance = compile_instance(mission)
+    start = construct_schedule(instance, allocate(instance, seed=0).groups).schedule
+    heuristic = export_schedule(instance, start).makespan
+    result = solve(mission, time_limit=4, seed=0, workers=1)
+    assert result.plan_valid is True
+    assert result.makespan_exact is not None and result.makespan_exact < heuristic * 0.95
+    assert result.solver in ("alns", "cp-sat")
+    assert result.lower_bound <= result.makespan_exact
+
+
+def test_the_default_solve_is_reproducible(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(importlib.import_module("cpfleet.budget"), "time", _FrozenTime())
+    mission = load_preset("problem_3", 2)
+    first = solve(mission, time_limit=10, seed=0)
+    second = solve(mission, time_limit=10, seed=0)
+    assert first.plan is not None and second.plan is not None
+    assert first.plan.to_text(3) == second.plan.to_text(3)
+    assert first.plan_valid is True
+
+
+def test_improvement_iterations_follow_the_limit_and_the_mission_only() -> None:
+    from cpfleet.pipeline import improve_iterations
+
+    small = compile_instance(load_preset("problem_1", 1))
+    large = compile_instance(load_preset("problem_4", 1))
+    assert improve_iterations(small, 10.0) == improve_iterations(small, 10.0)
+    assert improve_iterations(small, 10.0) > improve_iterations(large, 10.0) > 0
+    assert improve_iterations(small, 20.0) >= 2 * improve_iterations(small, 10.0) - 1
+    assert improve_iterations(small, 0.0) == 0
