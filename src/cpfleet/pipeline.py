@@ -66,6 +66,7 @@ from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
 from cpfleet.result import ProgressEvent, Result, Status, TracePoint
 from cpfleet.solvers.ortools import solve_cp
+from cpfleet.solvers.ortools.solve import RELAXATION_MAX, RELAXATION_SHARE
 from cpfleet.stopping import StopRequest, active_request, stop_on_signals, stop_requested
 
 __all__ = ["MAX_SEED", "MODES", "check_seed", "domain_flavour", "simple_lower_bound", "solve"]
@@ -829,6 +830,9 @@ def solve(
     budget.keep(_finish_reserve(mission, time_limit, prepared is not None and not prepared.done()))
     remaining = budget.search_left()
     cp_limit = remaining
+    # the routing relaxation's bound is a deterministic search in every mode;
+    # its work is a share of CP-SAT's planned seconds, as it always was
+    relaxation_limit = min(RELAXATION_SHARE * (1 - _IMPROVE_SHARE) * planned, RELAXATION_MAX)
     if deterministic:
         # CP-SAT's work, not its seconds: a fixed share of the limit at a fixed
         # rate, so that the run does the same work on any machine
@@ -848,6 +852,7 @@ def solve(
                 allowed=allowed,
                 hint=heuristic_schedule,
                 time_limit=cp_limit,
+                relaxation_limit=relaxation_limit,
                 seed=seed,
                 workers=workers,
                 deterministic=deterministic,

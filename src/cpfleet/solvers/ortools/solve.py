@@ -556,6 +556,7 @@ def solve_cp(
     workers: int,
     deterministic: bool,
     progress: Callable[[ProgressEvent], None] | None = None,
+    relaxation_limit: float | None = None,
 ) -> CpOutcome:
     """Plan the mission with CP-SAT (see the module docstring).
 
@@ -576,6 +577,10 @@ def solve_cp(
         reproducible.
     progress
         Called with a :class:`ProgressEvent` on every new solution and bound.
+    relaxation_limit
+        Deterministic seconds for the routing relaxation's bound (always a
+        deterministic search); default ``min(RELAXATION_SHARE * time_limit,
+        RELAXATION_MAX)``.
 
     Returns
     -------
@@ -635,7 +640,11 @@ def solve_cp(
     relax = relaxation_bound(
         instance,
         clean,
-        time_limit=min(RELAXATION_SHARE * time_limit, RELAXATION_MAX),
+        time_limit=(
+            relaxation_limit
+            if relaxation_limit is not None
+            else min(RELAXATION_SHARE * time_limit, RELAXATION_MAX)
+        ),
         seed=seed,
     )
     spent += relax.deterministic_time if deterministic else time.perf_counter() - t_relax

@@ -1,0 +1,136 @@
+"""The paper's 36 cells (problems 1-6 x 1-3 AUVs x ga/joint): one code base against another.
+
+Each cell is solved by both code bases in turn, in fresh processes on this
+machine (``PYTHONPATH`` points at each ``src`` folder; pass the other one as a
+checkout of an older commit, e.g. ``git worktree add /tmp/old <commit>``),
+with the same time limit, workers and seed.  Every plan is checked by
+cpfleet's checker (inside the solve) and by VAL (``Validate -t 0.001``, here),
+against the problem written from the mission for cpfleet's domain.
+
+    python benchmarks/paper_cells.py --other /tmp/old/src --other-name main@a252613 \\
+        [--time-limit 30] [--workers 2] [--problems 1 2 3 4 5 6] [--robots 1 2 3]
+
+It prints a markdown table (makespan, bound and gap of each code base, VAL's
+verdicts) and a summary: the new code's median and worst gap per mode, how
+many cells it is at least as short as the other in, and whether joint mode is
+ever worse than ga mode on the same mission.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import describe
+
+from cpfleet.val import run_val
+
+ROOT = Path(__file__).resolve().parents[1]
+
+_CHILD = """
+import json, sys
+from cpfleet import solve
+from cpfleet.pddl.problem_writer import problem_to_pddl
+from cpfleet.scenarios import load_preset
+name, robots, limit, mode, workers, folder = sys.argv[1:7]
+mission = load_preset(name, int(robots))
+r = solve(mission, mode=mode, time_limit=float(limit), seed=0, workers=int(workers))
+if r.plan is not None:
+    r.write_plan(folder + "/plan.txt")
+with open(folder + "/problem.pddl", "w") as f:
+    f.write(problem_to_pddl(mission))
+print(json.dumps({"makespan": r.makespan, "bound": float(r.lower_bound),
+                  "seconds": r.solve_seconds, "valid": r.plan_valid}))
+"""
+
+
+def _solve(src: Path, cell: tuple[str, int, str], limit: float, workers: int) -> dict[str, object]:
+    name, robots, mode = cell
+    with tempfile.TemporaryDirectory() as tmp:
+        proc = subprocess.run(
+            [sys.executable, "-c", _CHILD, name, str(robots), str(limit), mode, str(workers), tmp],
+            env=dict(os.environ, PYTHONPATH=str(src)),
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        out: dict[str, object] = json.loads(proc.stdout.strip().splitlines()[-1])
+        plan = Path(tmp, "plan.txt")
+        domain = src.parent / "pddl" / "cpfleet_domain.pddl"
+        out["val"] = (
+            run_val(domain, Path(tmp, "problem.pddl"), plan).valid if plan.exists() else None
+        )
+    return out
+
+
+def _gap(res: dict[str, object]) -> float:
+    makespan, bound = float(str(res["makespan"])), float(str(res["bound"]))
+    return (makespan - bound) / makespan if makespan > 0 else 0.0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--other", type=Path, required=True)
+    parser.add_argument("--other-name", default="other")
+    parser.add_argument("--time-limit", type=float, default=30.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--problems", type=int, nargs="+", default=[1, 2, 3, 4, 5, 6])
+    parser.add_argument("--robots", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--modes", nargs="+", default=["ga", "joint"])
+    args = parser.parse_args()
+    print(describe())
+    print(f"time limit {args.time_limit} s, workers {args.workers}, seed 0, default options")
+    new_src = ROOT / "src"
+    print(
+        f"| cell | {args.other_name} makespan | bound | gap | VAL | "
+        "this tree makespan | bound | gap | VAL | shorter |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    rows: dict[tuple[str, int, str], tuple[dict[str, object], dict[str, object]]] = {}
+    for p in args.problems:
+        for r in args.robots:
+            for mode in args.modes:
+                cell = (f"problem_{p}", r, mode)
+                old = _solve(args.other, cell, args.time_limit, args.workers)
+                new = _solve(new_src, cell, args.time_limit, args.workers)
+                rows[cell] = (old, new)
+                o, n = float(str(old["makespan"])), float(str(new["makespan"]))
+                print(
+                    f"| {cell[0]} {r} AUV {mode} | {o:.0f} | {float(str(old['bound'])):.0f} | "
+                    f"{_gap(old):.1%} | {old['val']} | {n:.0f} | "
+                    f"{float(str(new['bound'])):.0f} | {_gap(new):.1%} | {new['val']} | "
+                    f"{(o - n) / o:+.1%} |",
+                    flush=True,
+                )
+    for mode in args.modes:
+        gaps = [_gap(new) for (c, (_o, new)) in rows.items() if c[2] == mode]
+        if gaps:
+            print(
+                f"{mode}: median gap {statistics.median(gaps):.1%}, worst {max(gaps):.1%} "
+                f"(this tree, {len(gaps)} cells)"
+            )
+    better = sum(
+        float(str(n["makespan"])) <= float(str(o["makespan"])) + 1e-6 for o, n in rows.values()
+    )
+    print(f"this tree at least as short as {args.other_name} in {better} of {len(rows)} cells")
+    worse = [
+        c
+        for c in rows
+        if c[2] == "joint"
+        and (c[0], c[1], "ga") in rows
+        and float(str(rows[c][1]["makespan"])) > float(str(rows[(c[0], c[1], "ga")][1]["makespan"]))
+    ]
+    print(f"joint worse than ga (this tree): {[f'{c[0]} {c[1]} AUV' for c in worse] or 'never'}")
+    valid = all(n["val"] is True and n["valid"] is True for _o, n in rows.values())
+    print(f"every plan of this tree checked and VAL-valid: {valid}")
+
+
+if __name__ == "__main__":
+    main()
