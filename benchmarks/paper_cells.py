@@ -79,6 +79,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--other", type=Path, required=True)
     parser.add_argument("--other-name", default="other")
+    parser.add_argument(
+        "--src", type=Path, default=ROOT / "src", help="src folder of this code (default: here)"
+    )
     parser.add_argument("--time-limit", type=float, default=30.0)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--problems", type=int, nargs="+", default=[1, 2, 3, 4, 5, 6])
@@ -87,7 +90,7 @@ def main() -> None:
     args = parser.parse_args()
     print(describe())
     print(f"time limit {args.time_limit} s, workers {args.workers}, seed 0, default options")
-    new_src = ROOT / "src"
+    new_src = args.src
     print(
         f"| cell | {args.other_name} makespan | bound | gap | VAL | "
         "this tree makespan | bound | gap | VAL | shorter |"

@@ -68,6 +68,7 @@ from cpfleet.result import ProgressEvent, Result, Status, TracePoint
 from cpfleet.solvers.ortools import solve_cp
 from cpfleet.solvers.ortools.solve import RELAXATION_MAX, RELAXATION_SHARE
 from cpfleet.stopping import StopRequest, active_request, stop_on_signals, stop_requested
+from cpfleet.vocabulary import TICKS_PER_SECOND
 
 __all__ = ["MAX_SEED", "MODES", "check_seed", "domain_flavour", "simple_lower_bound", "solve"]
 
@@ -138,7 +139,7 @@ def _domain_name(domain: Path) -> str:
 
 def _floor_grid(value: float) -> Fraction:
     """A value at most ``value``, on the ms grid, 1 ms below it (floating-point slack)."""
-    return max(Fraction(0), Fraction(math.floor(value * 1000) - 1, 1000))
+    return max(Fraction(0), Fraction(math.floor(value * TICKS_PER_SECOND) - 1, TICKS_PER_SECOND))
 
 
 def simple_lower_bound(
@@ -191,7 +192,7 @@ def simple_lower_bound(
     docks = set(mission.dock_waypoints) if mission.asv is not None else set()
 
     def grid_down(x: Fraction) -> float:
-        return math.floor(x * 1000) / 1000
+        return math.floor(x * TICKS_PER_SECOND) / TICKS_PER_SECOND
 
     def dur(auv: str, g: int) -> float | None:
         o = instance.option(auv, g)
@@ -317,27 +318,6 @@ class _PreparedCheck:
 def _check(domain: Domain, problem: Problem, plan: TimedPlan) -> tuple[bool | None, str | None]:
     result = check_plan(domain, problem, plan)
     return bool(result.valid), None if result.valid else result.report(10)
-
-
-def _trace_point(point: Any) -> tuple[float, float | None, float]:
-    """``(seconds, objective, bound)`` of a CP-SAT trace point (an object or a triple)."""
-    if hasattr(point, "seconds"):
-        objective = getattr(point, "objective", None)
-        return (
-            float(point.seconds),
-            None if objective is None else float(objective),
-            float(getattr(point, "bound", 0.0)),
-        )
-    seconds, objective, bound = point
-    return float(seconds), None if objective is None else float(objective), float(bound)
-
-
-def _event_value(event: Any, *names: str) -> float | None:
-    for name in names:
-        value = getattr(event, name, None)
-        if value is not None:
-            return float(value)
-    return None
 
 
 def _prepare_check(
@@ -842,9 +822,10 @@ def solve(
     outcome: Any = None
     if remaining > 0.05:
 
-        def on_progress(event: Any) -> None:
+        def on_progress(event: ProgressEvent) -> None:
             live[0] += 1
-            report("cp-sat", _event_value(event, "objective"), _event_value(event, "bound"))
+            objective = event.objective if math.isfinite(event.objective) else None
+            report("cp-sat", objective, event.bound)
 
         try:
             outcome = solve_cp(
@@ -879,13 +860,11 @@ def solve(
         elif outcome.infeasibility_reason:
             reasons.append(str(outcome.infeasibility_reason))
         if not live[0]:
-            for point in getattr(outcome, "trace", ()) or ():
-                seconds, objective, cp_point_bound = _trace_point(point)
-                value = float(objective) if objective is not None else math.inf
-                if value < best_objective or float(cp_point_bound) > best_bound:
-                    best_objective = min(best_objective, value)
-                    best_bound = max(best_bound, float(cp_point_bound))
-                    trace.append(TracePoint(cp_start + float(seconds), best_objective, best_bound))
+            for point in outcome.trace:
+                if point.objective < best_objective or point.bound > best_bound:
+                    best_objective = min(best_objective, point.objective)
+                    best_bound = max(best_bound, point.bound)
+                    trace.append(TracePoint(cp_start + point.seconds, best_objective, best_bound))
 
     bound = max(bound, cp_bound)
     candidates.sort(key=lambda c: (c[0], _SOLVER_RANK[c[1]]))

@@ -57,7 +57,7 @@ class ProgressEvent:
     Attributes
     ----------
     phase
-        ``"heuristic"``, ``"cp-sat"`` or ``"export"``.
+        The stage: ``"heuristic"``, ``"improve"``, ``"cp-sat"`` or ``"export"``.
     elapsed
         Seconds since the solve started.
     objective

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 from pathlib import Path
 
@@ -226,14 +227,16 @@ def test_progress_events_and_trace() -> None:
     events: list[ProgressEvent] = []
     out = _solve(inst, progress=events.append)
     assert events and out.trace
-    for e in events:
-        assert e.bound >= 0
-        if e.objective is not None:
+    for e in events:  # the pipeline's one progress type: no plan yet is an infinite objective
+        assert e.phase == "cp-sat" and e.bound >= 0
+        if math.isfinite(e.objective):
             assert e.bound <= e.objective
-            assert e.gap is not None and 0 <= e.gap <= 1
+            assert 0 <= e.gap <= 1
+        else:
+            assert math.isinf(e.gap)
     assert out.first_solution_seconds is not None
     assert out.first_solution_seconds <= out.solve_seconds
-    assert out.trace[-1].objective == out.objective_makespan
+    assert out.trace[-1].objective == float(out.objective_makespan)
 
 
 def test_times_are_whole_ticks_and_ordered() -> None:

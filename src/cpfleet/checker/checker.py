@@ -101,14 +101,8 @@ from cpfleet.pddl.formula import (
     conjuncts,
 )
 from cpfleet.pddl.task import Problem, parse_problem, read_problem
-from cpfleet.plan.timed_plan import (
-    Number,
-    TimedAction,
-    TimedPlan,
-    parse_plan,
-    read_plan,
-    to_fraction,
-)
+from cpfleet.plan.timed_plan import TimedAction, TimedPlan, parse_plan, read_plan
+from cpfleet.vocabulary import Number, to_fraction
 
 __all__ = [
     "DomainInput",

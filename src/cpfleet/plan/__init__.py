@@ -6,9 +6,9 @@ from cpfleet.plan.timed_plan import (
     format_decimal,
     parse_plan,
     read_plan,
-    to_fraction,
     write_plan,
 )
+from cpfleet.vocabulary import to_fraction
 
 __all__ = [
     "TimedAction",

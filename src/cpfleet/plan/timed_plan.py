@@ -33,6 +33,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from cpfleet.exceptions import PlanFormatError
+from cpfleet.vocabulary import Action, Number, to_fraction
 
 __all__ = [
     "Number",
@@ -45,25 +46,9 @@ __all__ = [
     "write_plan",
 ]
 
-Number = int | float | str | Fraction
 
 #: Most decimals the writer prints; values needing more must be rounded first.
 MAX_DECIMALS = 9
-
-
-def to_fraction(value: Number) -> Fraction:
-    """Exact conversion: strings and floats go through their shortest decimal text."""
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, bool):
-        raise TypeError("a boolean is not a time")
-    if isinstance(value, int):
-        return Fraction(value)
-    if isinstance(value, float):
-        return Fraction(repr(value))
-    if not isinstance(value, str):
-        raise TypeError(f"expected a number, got {value!r}")
-    return Fraction(value.strip())
 
 
 def format_decimal(value: Fraction, decimals: int | None = None) -> str:
@@ -198,7 +183,7 @@ class TimedPlan:
         for a in self.actions:
             if names is None:
                 owners = [a.args[0]] if a.args else []
-                if a.name == "rexrov_refuelling" and len(a.args) >= 2:
+                if a.name == Action.REFUEL and len(a.args) >= 2:
                     owners = [a.args[0], a.args[1]]
             else:
                 owners = [x for x in a.args if x in names]
@@ -223,11 +208,11 @@ class TimedPlan:
             dist = distance  # type: ignore[assignment]
         total = Fraction(0)
         for a in self.actions:
-            if a.name in ("rexrov_navigate", "asv_wamv_navigate") and len(a.args) == 3:
+            if a.name in (Action.NAVIGATE, Action.ASV_NAVIGATE) and len(a.args) == 3:
                 total += to_fraction(dist(a.args[1], a.args[2]))
-            elif a.name == "rexrov_refuelling" and len(a.args) == 4:
+            elif a.name == Action.REFUEL and len(a.args) == 4:
                 total += to_fraction(dist(a.args[2], a.args[3]))
-            elif a.name == "rexrov_explore_ob":
+            elif a.name == Action.EXPLORE:
                 total += perimeter
         return total
 

@@ -50,8 +50,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, VisitGroup
+from cpfleet.vocabulary import to_fraction
 
 __all__ = [
     "REASON_LIMIT",

@@ -43,7 +43,6 @@ could start first is served first.  All starts are rounded up to the
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
@@ -51,9 +50,10 @@ from typing import Literal
 
 from cpfleet.exceptions import CpfleetError
 from cpfleet.plan.timed_plan import TimedAction, TimedPlan
-from cpfleet.planning.instance import SEPARATION, TIME_DECIMALS, PlanningInstance, StepKind
+from cpfleet.planning.instance import SEPARATION, PlanningInstance, StepKind
 from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Schedule, Step
+from cpfleet.vocabulary import TIME_GRID, Action, grid_nearest, grid_up
 
 __all__ = [
     "Export",
@@ -67,7 +67,7 @@ __all__ = [
 
 OrderMode = Literal["auto", "planned", "dispatch"]
 
-_GRID = Fraction(1, 10**TIME_DECIMALS)
+_GRID = TIME_GRID
 _ASV = "asv"
 _TC = "tc"
 
@@ -77,13 +77,13 @@ class ScheduleError(CpfleetError, ValueError):
 
 
 def round_up(value: Fraction) -> Fraction:
-    """``value`` rounded up to the ``10**-TIME_DECIMALS`` grid."""
-    return Fraction(math.ceil(value / _GRID)) * _GRID
+    """``value`` rounded up to the time grid (:func:`cpfleet.vocabulary.grid_up`)."""
+    return grid_up(value)
 
 
 def round_duration(value: Fraction) -> Fraction:
     """``value`` rounded to the nearest multiple of ``10**-TIME_DECIMALS`` (at least one)."""
-    rounded = Fraction(round(value / _GRID)) * _GRID
+    rounded = grid_nearest(value)
     return rounded if rounded > 0 or value <= 0 else _GRID
 
 
@@ -153,7 +153,7 @@ def _expand(instance: PlanningInstance, auv: str, route: tuple[Step, ...]) -> li
                 strict=True,
             )
             for (name, frm, to), duration in legs:
-                if name == "rexrov_navigate":  # the refuel sails first
+                if name == Action.NAVIGATE:  # the refuel sails first
                     items.append(_Item(name, (auv, frm, to), duration, index))
                     continue
                 items.append(
@@ -166,13 +166,13 @@ def _expand(instance: PlanningInstance, auv: str, route: tuple[Step, ...]) -> li
                         dock=to,
                     )
                 )
-            items.append(_Item("rexrov_undock", (auv, dock), instance.undock_duration(), index))
+            items.append(_Item(Action.UNDOCK, (auv, dock), instance.undock_duration(), index))
             position = dock
             continue
         if position != step.waypoint:
             items.append(
                 _Item(
-                    "rexrov_navigate",
+                    Action.NAVIGATE,
                     (auv, position, step.waypoint),
                     instance.nav_duration(auv, position, step.waypoint),
                     index,
@@ -279,7 +279,7 @@ def export_schedule(
         actions.append(TimedAction(start, item.name, item.args, duration))
         end = start + duration
         key = (auv, item.step)
-        if item.name != "rexrov_navigate":
+        if item.name != Action.NAVIGATE:
             previous = step_times.get(key)
             step_times[key] = (previous[0] if previous is not None else start, end)
         ready[auv] = end + SEPARATION
@@ -338,7 +338,7 @@ def export_schedule(
             start = round_up(t)
             duration = round_duration(d)
             actions.append(
-                TimedAction(start, "asv_wamv_navigate", (mission.asv.name, frm, to), duration)
+                TimedAction(start, Action.ASV_NAVIGATE, (mission.asv.name, frm, to), duration)
             )
             t = start + duration + SEPARATION
         start = round_up(max(ready[auv], t, dock_release.get(item.dock, Fraction(0))))
@@ -347,7 +347,7 @@ def export_schedule(
         asv_position = item.dock
         ptr[auv] += 1
         undock = items[auv][ptr[auv]]
-        assert undock.name == "rexrov_undock"
+        assert undock.name == Action.UNDOCK
         undock_end = record(auv, undock, round_up(ready[auv]))
         dock_release[item.dock] = undock_end + SEPARATION
         ptr[auv] += 1

@@ -79,6 +79,7 @@ from cpfleet.planning.instance import (
 from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Schedule, Step
 from cpfleet.stopping import stop_requested
+from cpfleet.vocabulary import Action
 
 __all__ = [
     "HeuristicError",
@@ -1191,12 +1192,12 @@ def _potential_units(instance: PlanningInstance, auv: str, groups: Collection[in
 # warm starts
 # ---------------------------------------------------------------------------
 
-_GOAL_ACTIONS = {
-    "rexrov_explore_ob": (GoalKind.EXPLORE, 2),
-    "rexrov_take_image": (GoalKind.IMAGE, 1),
-    "rexrov_take_sample_data": (GoalKind.SAMPLE, 1),
-    "rexrov_target_approach": (GoalKind.TARGET, 1),
-    "rexrov_target_id": (GoalKind.TARGET, 1),
+_GOAL_ACTIONS: dict[str, tuple[GoalKind, int]] = {
+    Action.EXPLORE: (GoalKind.EXPLORE, 2),
+    Action.TAKE_IMAGE: (GoalKind.IMAGE, 1),
+    Action.TAKE_SAMPLE: (GoalKind.SAMPLE, 1),
+    Action.APPROACH: (GoalKind.TARGET, 1),
+    Action.IDENTIFY: (GoalKind.TARGET, 1),
 }
 
 
@@ -1259,7 +1260,7 @@ def hint_schedule(instance: PlanningInstance, hint: TimedPlan | Schedule) -> Sch
     waypoints = {w.lower(): w for w in instance.mission.waypoint_names}
     tc = instance.transmission_centre
     for action in hint.actions:
-        if action.name == "rexrov_refuelling":
+        if action.name == Action.REFUEL:
             if len(action.args) < 4:
                 continue
             refueller = names.get(action.args[1])
@@ -1273,10 +1274,10 @@ def hint_schedule(instance: PlanningInstance, hint: TimedPlan | Schedule) -> Sch
         if actor is None:
             continue
         trail = routes[actor]
-        if action.name in ("rexrov_send_image_data", "rexrov_send_sample_data"):
+        if action.name in (Action.SEND_IMAGE, Action.SEND_SAMPLE):
             if tc is None:
                 continue
-            image = action.name == "rexrov_send_image_data"
+            image = action.name == Action.SEND_IMAGE
             last = trail[-1] if trail else None
             if (
                 last is not None

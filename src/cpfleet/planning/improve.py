@@ -142,13 +142,13 @@ from cpfleet.planning.export import ScheduleError, export_schedule, round_durati
 from cpfleet.planning.heuristic import RoutePlanner, StationPlan
 from cpfleet.planning.instance import (
     SEPARATION,
-    TIME_DECIMALS,
     PlanningInstance,
     StepKind,
     compile_instance,
 )
 from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Schedule, Step
+from cpfleet.vocabulary import TIME_GRID
 
 __all__ = [
     "DESTROY_OPERATORS",
@@ -165,7 +165,7 @@ DESTROY_OPERATORS = ("random", "worst", "related", "segment", "refuel", "area")
 #: Repair operators, in the order of their weights.
 REPAIR_OPERATORS = ("greedy", "greedy-noise", "regret")
 
-_GRID = Fraction(1, 10**TIME_DECIMALS)
+_GRID = TIME_GRID
 _SEP_MS = int(SEPARATION / _GRID)
 _INF = 1e18
 

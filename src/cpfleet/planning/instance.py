@@ -60,7 +60,7 @@ from fractions import Fraction
 from functools import cached_property
 
 from cpfleet.mission import AUV, Capability, Goal, GoalKind, Mission
-from cpfleet.plan.timed_plan import to_fraction
+from cpfleet.vocabulary import TIME_DECIMALS, Action, to_fraction
 
 __all__ = [
     "ENERGY_MARGIN",
@@ -80,8 +80,6 @@ __all__ = [
 #: so that decimal times compared in floating point never fall inside epsilon.
 SEPARATION = Fraction(1, 500)
 
-#: Exported start times and durations are multiples of 10**-TIME_DECIMALS s.
-TIME_DECIMALS = 3
 
 #: Safety margin kept on every energy inequality by the planners, so that a
 #: validator computing in floating point never sees a bound met with equality.
@@ -364,18 +362,18 @@ class PlanningInstance:
     def refuel_legs(self, auv: str, frm: str, dock: str) -> tuple[tuple[str, str, str], ...]:
         """The refuel step's moves before the undock, as ``(action, from, to)``.
 
-        ``(("rexrov_refuelling", frm, dock),)``, or when it sails first
-        ``(("rexrov_navigate", frm, dock), ("rexrov_refuelling", dock, dock))``.
+        ``((Action.REFUEL, frm, dock),)``, or when it sails first
+        ``((Action.NAVIGATE, frm, dock), (Action.REFUEL, dock, dock))``.
         """
         if self.refuel_sails_first(auv, frm, dock):
-            return (("rexrov_navigate", frm, dock), ("rexrov_refuelling", dock, dock))
-        return (("rexrov_refuelling", frm, dock),)
+            return ((Action.NAVIGATE, frm, dock), (Action.REFUEL, dock, dock))
+        return ((Action.REFUEL, frm, dock),)
 
     def refuel_leg_durations(self, auv: str, frm: str, dock: str) -> tuple[Fraction, ...]:
         """Durations of :meth:`refuel_legs` (their sum is :meth:`refuel_duration` either way)."""
         return tuple(
             self.nav_duration(auv, a, b)
-            if name == "rexrov_navigate"
+            if name == Action.NAVIGATE
             else self.refuel_duration(auv, a, b)
             for name, a, b in self.refuel_legs(auv, frm, dock)
         )
@@ -427,7 +425,7 @@ class PlanningInstance:
         if image:
             out.append(
                 ActionSpec(
-                    "rexrov_send_image_data",
+                    Action.SEND_IMAGE,
                     (auv, tc),
                     c["send_duration"],
                     c["send_image_min_energy"],
@@ -437,7 +435,7 @@ class PlanningInstance:
         if sample:
             out.append(
                 ActionSpec(
-                    "rexrov_send_sample_data",
+                    Action.SEND_SAMPLE,
                     (auv, tc),
                     c["send_duration"],
                     c["send_sample_min_energy"],
@@ -560,7 +558,7 @@ def _visit_actions(mission: Mission, auv: AUV, group: VisitGroup) -> tuple[Actio
         perimeter = to_fraction(c.circle_perimeter)
         out.append(
             ActionSpec(
-                "rexrov_explore_ob",
+                Action.EXPLORE,
                 (auv.name, wp, ob.name),
                 perimeter / speed * to_fraction(c.explore_time_factor),
                 perimeter * rate + to_fraction(c.navigation_reserve),
@@ -571,7 +569,7 @@ def _visit_actions(mission: Mission, auv: AUV, group: VisitGroup) -> tuple[Actio
         assert auv.camera is not None and ob.image_data is not None
         out.append(
             ActionSpec(
-                "rexrov_take_image",
+                Action.TAKE_IMAGE,
                 (auv.name, ob.name, wp, auv.camera),
                 to_fraction(c.take_image_duration),
                 act_min,
@@ -583,7 +581,7 @@ def _visit_actions(mission: Mission, auv: AUV, group: VisitGroup) -> tuple[Actio
         assert auv.perception_sensor is not None and ob.sample_data is not None
         out.append(
             ActionSpec(
-                "rexrov_take_sample_data",
+                Action.TAKE_SAMPLE,
                 (auv.name, ob.name, wp, auv.perception_sensor),
                 to_fraction(c.take_sample_duration),
                 act_min,
@@ -595,7 +593,7 @@ def _visit_actions(mission: Mission, auv: AUV, group: VisitGroup) -> tuple[Actio
         assert auv.camera is not None
         out.append(
             ActionSpec(
-                "rexrov_target_approach",
+                Action.APPROACH,
                 (auv.name, ob.name, wp),
                 to_fraction(c.target_approach_duration),
                 act_min,
@@ -604,7 +602,7 @@ def _visit_actions(mission: Mission, auv: AUV, group: VisitGroup) -> tuple[Actio
         )
         out.append(
             ActionSpec(
-                "rexrov_target_id",
+                Action.IDENTIFY,
                 (auv.name, ob.name, wp, auv.camera),
                 to_fraction(c.target_id_duration),
                 act_min,
@@ -688,7 +686,7 @@ def compile_instance(mission: Mission) -> PlanningInstance:
                     energy_used=used,
                     image_units=sum(a.image_units for a in actions),
                     sample_units=sum(a.sample_units for a in actions),
-                    must_navigate_in=any(a.name == "rexrov_explore_ob" for a in actions),
+                    must_navigate_in=any(a.name == Action.EXPLORE for a in actions),
                 )
             )
         if not any(o.group is group for opts in options.values() for o in opts):

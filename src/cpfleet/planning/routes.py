@@ -34,9 +34,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, StepKind
 from cpfleet.planning.schedule import Schedule, Step
+from cpfleet.vocabulary import to_fraction
 
 __all__ = ["RouteEvaluation", "coverage_problems", "evaluate_route", "evaluate_schedule"]
 

@@ -18,6 +18,7 @@ from cpfleet.mission import Mission
 from cpfleet.plan.timed_plan import TimedAction, TimedPlan
 from cpfleet.simulator.actions import ActionKind
 from cpfleet.simulator.report import ActionStatus, ExecutionReport, SimulationResult
+from cpfleet.vocabulary import TICKS_PER_SECOND
 
 if TYPE_CHECKING:
     from cpfleet.result import Result
@@ -119,8 +120,8 @@ def plan_of(source: TimedPlan | Result | SimulationResult | ExecutionReport) -> 
                 continue
             if ea.status not in (ActionStatus.DONE, ActionStatus.FAILED):
                 continue
-            start = Fraction(round(ea.start * 1000), 1000)
-            end = Fraction(round(ea.end * 1000), 1000)
+            start = Fraction(round(ea.start * TICKS_PER_SECOND), TICKS_PER_SECOND)
+            end = Fraction(round(ea.end * TICKS_PER_SECOND), TICKS_PER_SECOND)
             out.append(
                 TimedAction(start, ea.action.name, ea.action.args, max(end - start, Fraction(0)))
             )

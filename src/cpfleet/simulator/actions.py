@@ -31,6 +31,7 @@ from enum import StrEnum
 from cpfleet.exceptions import CpfleetInputError
 from cpfleet.mission import AUV, GoalKind, Mission
 from cpfleet.plan.timed_plan import TimedAction
+from cpfleet.vocabulary import Action
 
 __all__ = ["ActionKind", "GroundAction", "ground_action", "ground_plan"]
 
@@ -38,17 +39,17 @@ __all__ = ["ActionKind", "GroundAction", "ground_action", "ground_plan"]
 class ActionKind(StrEnum):
     """The durative actions of the oil-platform domain."""
 
-    NAVIGATE = "rexrov_navigate"
-    ASV_NAVIGATE = "asv_wamv_navigate"
-    REFUEL = "rexrov_refuelling"
-    UNDOCK = "rexrov_undock"
-    EXPLORE = "rexrov_explore_ob"
-    TAKE_IMAGE = "rexrov_take_image"
-    TAKE_SAMPLE = "rexrov_take_sample_data"
-    TARGET_APPROACH = "rexrov_target_approach"
-    TARGET_ID = "rexrov_target_id"
-    SEND_IMAGE = "rexrov_send_image_data"
-    SEND_SAMPLE = "rexrov_send_sample_data"
+    NAVIGATE = Action.NAVIGATE
+    ASV_NAVIGATE = Action.ASV_NAVIGATE
+    REFUEL = Action.REFUEL
+    UNDOCK = Action.UNDOCK
+    EXPLORE = Action.EXPLORE
+    TAKE_IMAGE = Action.TAKE_IMAGE
+    TAKE_SAMPLE = Action.TAKE_SAMPLE
+    TARGET_APPROACH = Action.APPROACH
+    TARGET_ID = Action.IDENTIFY
+    SEND_IMAGE = Action.SEND_IMAGE
+    SEND_SAMPLE = Action.SEND_SAMPLE
 
     @property
     def is_motion(self) -> bool:

@@ -57,7 +57,7 @@ from fractions import Fraction
 
 from cpfleet.exceptions import CpfleetError, CpfleetInputError, MissionError
 from cpfleet.mission import AUV, Goal, Mission
-from cpfleet.plan.timed_plan import TimedAction, TimedPlan, to_fraction
+from cpfleet.plan.timed_plan import TimedAction, TimedPlan
 from cpfleet.simulator.actions import ActionKind, GroundAction, ground_action
 from cpfleet.simulator.config import SimulationConfig
 from cpfleet.simulator.disturbances import Disturbances
@@ -72,6 +72,7 @@ from cpfleet.simulator.report import (
 )
 from cpfleet.simulator.vehicles import VehicleKind
 from cpfleet.simulator.world import Completion, World
+from cpfleet.vocabulary import to_fraction
 
 __all__ = ["Dispatcher", "ReplanPolicy"]
 

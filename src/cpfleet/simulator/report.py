@@ -28,6 +28,7 @@ from cpfleet.simulator.config import SimulationConfig
 from cpfleet.simulator.events import Event, EventKind, Severity
 from cpfleet.simulator.kinematics import FloatArray
 from cpfleet.simulator.vehicles import VehicleKind
+from cpfleet.vocabulary import TICKS_PER_SECOND
 
 __all__ = [
     "ActionStatus",
@@ -225,8 +226,8 @@ class SimulationResult:
         out = []
         for ea in self.actions:
             if ea.status is ActionStatus.DONE and ea.start is not None and ea.end is not None:
-                start = Fraction(round(ea.start * 1000), 1000)
-                end = Fraction(round(ea.end * 1000), 1000)
+                start = Fraction(round(ea.start * TICKS_PER_SECOND), TICKS_PER_SECOND)
+                end = Fraction(round(ea.end * TICKS_PER_SECOND), TICKS_PER_SECOND)
                 out.append(TimedAction(start, ea.action.name, ea.action.args, end - start))
         return TimedPlan(tuple(out))
 

@@ -37,13 +37,13 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from fractions import Fraction
 
-from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import (
     ENERGY_MARGIN,
     SEPARATION,
     PlanningInstance,
     VisitOption,
 )
+from cpfleet.vocabulary import TICKS_PER_SECOND, to_fraction
 
 __all__ = [
     "SEP_TICKS",
@@ -66,8 +66,6 @@ __all__ = [
     "usable_docks",
 ]
 
-#: Ticks per second of the model's time grid.
-TICKS_PER_SECOND = 1000
 
 _TICK = Fraction(1, TICKS_PER_SECOND)
 

@@ -25,9 +25,9 @@ from __future__ import annotations
 
 from ortools.sat.python import cp_model
 
-from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.solvers.ortools.network import Network
 from cpfleet.solvers.ortools.variables import Expr, ModelVariables
+from cpfleet.vocabulary import to_fraction
 
 __all__ = ["distance_expression", "minimise_distance", "minimise_makespan"]
 

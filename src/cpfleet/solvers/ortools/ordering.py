@@ -35,11 +35,11 @@ from dataclasses import dataclass
 import numpy as np
 from ortools.sat.python import cp_model
 
-from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import PlanningInstance, StepKind, VisitOption
 from cpfleet.planning.schedule import Step
 from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.solvers.ortools.relaxation import metric_closure
+from cpfleet.vocabulary import TICKS_PER_SECOND, to_fraction
 
 __all__ = [
     "ORDER_MAX_BUILD_SHARE",
@@ -204,7 +204,7 @@ def _route_order(
             continue
         d = float(closure[labels[i], labels[j]])
         if d > 0:
-            travel.append(math.floor(d * sigma * 1000) * x)
+            travel.append(math.floor(d * sigma * TICKS_PER_SECOND) * x)
             drain.append(math.floor(d * rate * _MILLI) * x)
     refuels = model.new_int_var(0, 4 * (n + 2), "refuels")
     after = math.ceil(float(instance.energy_after_refuel(auv)) * _MILLI)
@@ -221,7 +221,7 @@ def _route_order(
     per_refuel = math.floor(
         float(instance.refuel_duration(auv, v.start, v.start) + instance.undock_duration()) * 1000
     )
-    send_ms = math.floor(float(instance.send_duration()) * 1000)
+    send_ms = math.floor(float(instance.send_duration()) * TICKS_PER_SECOND)
     model.minimize(sum(travel) + send_ms * sends + per_refuel * refuels)
 
     # hint: the given route's visits and sends (its refuels dropped)

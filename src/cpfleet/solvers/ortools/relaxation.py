@@ -95,9 +95,9 @@ from fractions import Fraction
 import numpy as np
 from ortools.sat.python import cp_model
 
-from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.instance import PlanningInstance
 from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
+from cpfleet.vocabulary import to_fraction
 
 __all__ = [
     "RelaxationBound",

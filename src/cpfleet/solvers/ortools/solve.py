@@ -55,12 +55,12 @@ from typing import Literal
 
 from ortools.sat.python import cp_model
 
-from cpfleet.plan.timed_plan import to_fraction
 from cpfleet.planning.export import Export, ScheduleError, export_schedule
 from cpfleet.planning.heuristic import HeuristicError, construct_schedule
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance
 from cpfleet.planning.routes import coverage_problems
 from cpfleet.planning.schedule import Schedule
+from cpfleet.result import ProgressEvent, TracePoint
 from cpfleet.solvers.ortools.assignment import (
     Assignment,
     Visit,
@@ -92,6 +92,7 @@ from cpfleet.solvers.ortools.objective import minimise_distance
 from cpfleet.solvers.ortools.ordering import relaxed_orders
 from cpfleet.solvers.ortools.relaxation import relaxation_bound
 from cpfleet.stopping import stop_requested
+from cpfleet.vocabulary import to_fraction
 
 __all__ = [
     "CpOutcome",
@@ -146,38 +147,9 @@ def estimated_arcs(allowed: Mapping[str, Collection[int]], counts: CopyCounts) -
     return total + (1 + asv) ** 2
 
 
-@dataclass(frozen=True, slots=True)
-class TracePoint:
-    """The search at one moment: elapsed seconds, best makespan and lower bound (seconds)."""
-
-    seconds: float
-    objective: Fraction | None
-    bound: Fraction
-
-
-@dataclass(frozen=True, slots=True)
-class ProgressEvent:
-    """A progress report for a live progress line.
-
-    Attributes
-    ----------
-    elapsed
-        Seconds since :func:`solve_cp` started.
-    objective
-        Best makespan found (seconds), ``None`` before the first solution.
-    bound
-        Valid lower bound on the makespan (seconds).
-    gap
-        ``(objective - bound) / objective``, ``None`` without a solution.
-    phase
-        1 while minimising the makespan, 2 while minimising the distance.
-    """
-
-    elapsed: float
-    objective: Fraction | None
-    bound: Fraction
-    gap: float | None
-    phase: int = 1
+def _point(seconds: float, objective: Fraction | None, bound: Fraction) -> TracePoint:
+    """A trace point of the search (:class:`cpfleet.result.TracePoint`, seconds as floats)."""
+    return TracePoint(seconds, math.inf if objective is None else float(objective), float(bound))
 
 
 @dataclass(frozen=True)
@@ -349,7 +321,7 @@ class _Observer(cp_model.CpSolverSolutionCallback):
                 obj = Fraction(round(self.objective_value), TICKS_PER_SECOND)
                 self.best = obj
                 self.best_bound = max(self.best_bound, self.bound_of(self.best_objective_bound))
-                self.trace.append(TracePoint(elapsed, obj, self.best_bound))
+                self.trace.append(_point(elapsed, obj, self.best_bound))
             self._emit(elapsed)
 
     def on_bound(self, bound: float) -> None:
@@ -358,16 +330,14 @@ class _Observer(cp_model.CpSolverSolutionCallback):
             if self.phase != 1:
                 return
             self.best_bound = max(self.best_bound, self.bound_of(bound))
-            self.trace.append(TracePoint(elapsed, self.best, self.best_bound))
+            self.trace.append(_point(elapsed, self.best, self.best_bound))
             self._emit(elapsed)
 
     def _emit(self, elapsed: float) -> None:
         if self.progress is None:
             return
-        gap = None
-        if self.best is not None and self.best > 0:
-            gap = float((self.best - self.best_bound) / self.best)
-        self.progress(ProgressEvent(elapsed, self.best, self.best_bound, gap, self.phase))
+        best = math.inf if self.best is None else float(self.best)
+        self.progress(ProgressEvent("cp-sat", elapsed, best, float(self.best_bound)))
 
 
 def build_model(
@@ -808,7 +778,7 @@ def solve_cp(
             )
             notes.append("CP-SAT found no solution in time; the hint is returned")
             lb = min(lb, Fraction(makespan, TICKS_PER_SECOND))
-            trace.append(TracePoint(elapsed(), Fraction(makespan, TICKS_PER_SECOND), lb))
+            trace.append(_point(elapsed(), Fraction(makespan, TICKS_PER_SECOND), lb))
             return CpOutcome(
                 "feasible",
                 schedule,
@@ -829,7 +799,7 @@ def solve_cp(
     raw_bound = float(makespan) if optimal else solver.best_objective_bound
     lower = max(bound_of(raw_bound), observer.best_bound)
     lower = min(lower, Fraction(makespan, TICKS_PER_SECOND))
-    trace.append(TracePoint(elapsed(), Fraction(makespan, TICKS_PER_SECOND), lower))
+    trace.append(_point(elapsed(), Fraction(makespan, TICKS_PER_SECOND), lower))
     schedule, visits = decode_solution(network, built.variables, lambda v: int(solver.value(v)))
     asv_order = _asv_order(built, solver)
     first = observer.first
