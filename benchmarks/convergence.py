@@ -73,6 +73,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--other", type=Path, required=True, help="src folder of the other code")
     parser.add_argument("--other-name", default="other")
+    parser.add_argument(
+        "--src", type=Path, default=ROOT / "src", help="src folder of this code (default: here)"
+    )
     parser.add_argument("--time-limit", type=float, default=30.0)
     parser.add_argument("--cells", nargs="+", default=["problem_3:1", "problem_6:3"])
     parser.add_argument("--mode", default="ga")
@@ -80,7 +83,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/convergence")
     args = parser.parse_args()
     print(describe())
-    codes = {args.other_name: args.other, "this tree": ROOT / "src"}
+    codes = {args.other_name: args.other, "this tree": args.src}
     results: dict[str, dict[str, dict[str, object]]] = {}
     marks = [t for t in (1, 5, 10, 30, 60, 120, 300) if t <= args.time_limit]
     print("| cell | code | " + " | ".join(f"{t} s" for t in marks) + " | final bound | valid |")

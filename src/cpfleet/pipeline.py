@@ -358,8 +358,8 @@ _IMPROVE_SHARE = 0.5
 _IMPROVE_SECONDS_PER_GROUP = 6e-5
 
 #: The improvement stage stops after this many iterations without a new best
-#: (one of its cooling cycles), or once it reaches the lower bound.
-_IMPROVE_PATIENCE = 2000
+#: (two and a half of its cooling cycles), or once it reaches the lower bound.
+_IMPROVE_PATIENCE = 5000
 
 #: Deterministic seconds CP-SAT is given per second of its share with
 #: ``deterministic=True``: below what one worker does on an idle 2-core
@@ -899,6 +899,18 @@ def solve(
                 )
         else:
             status = Status.UNKNOWN
+        open_findings = [f for f in diagnosis.findings if not f.definite]
+        if open_findings:
+            # stranded in cpfleet's route model, not under the domain: a plan
+            # that begins with pure navigations may exist, so nothing is proven
+            status = Status.UNKNOWN
+            causes = list(dict.fromkeys(f.cause or f.message for f in open_findings))
+            shown = "; ".join(causes[:3]) + (
+                f" (and {len(causes) - 3} more)" if len(causes) > 3 else ""
+            )
+            reasons.insert(
+                0, f"no plan in cpfleet's route model, infeasibility not proven: {shown}"
+            )
         return Result(
             status=status,
             allocation=allocation,
@@ -906,6 +918,7 @@ def solve(
             solve_seconds=elapsed(),
             trace=tuple(trace),
             reason="; ".join(reasons) or None,
+            findings=diagnosis.findings,
             **base,
         )
 

@@ -98,7 +98,8 @@ class Result:
     mode
         ``"ga"`` (allocation first) or ``"joint"``.
     solver
-        Who produced the plan: ``"cp-sat"``, ``"heuristic"`` or ``"none"``.
+        Who produced the plan: ``"cp-sat"``, ``"alns"`` (the improvement stage),
+        ``"heuristic"`` or ``"none"``.
     plan
         The timed plan (``None`` without one).
     schedule

@@ -17,7 +17,7 @@ from missions import assert_valid_cpfleet
 from cpfleet.mission import GoalKind, Mission
 from cpfleet.pipeline import solve
 from cpfleet.planning.allocation import allocate
-from cpfleet.planning.diagnosis import diagnose, stranded_reason
+from cpfleet.planning.diagnosis import can_move, diagnose, stranded_reason
 from cpfleet.planning.export import schedule_to_plan
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import StepKind, compile_instance
@@ -78,12 +78,32 @@ def test_stranded_state_is_diagnosed(
     instance = compile_instance(mission)
     why = stranded_reason(instance, "rexrov1")
     assert why is not None and refuel in why and waypoint in why
+    # it may still navigate (burning energy into the refuel window): the route
+    # model has no such step, so no plan is found, but none is ruled out
+    assert can_move(instance, "rexrov1")
+    assert "a plan that begins with one may exist" in why
+    diagnosis = diagnose(instance)
+    assert not diagnosis.infeasible
+    assert any(f.kind == "stranded" and not f.definite for f in diagnosis.findings)
+    result = solve(mission, time_limit=1.0, workers=1, check=False)
+    assert result.status is Status.UNKNOWN
+    assert result.reason is not None and "infeasibility not proven" in result.reason
+    assert "stranded" in result.reason
+
+
+def test_an_auv_that_can_take_no_action_at_all_is_infeasible() -> None:
+    # 1 energy unit: below every navigation's reserve, above nothing to refuel from
+    # (the refuel needs the leg to the dock), no visit at the start
+    mission = _state("wp25", 1.0, 20)
+    instance = compile_instance(mission)
+    if stranded_reason(instance, "rexrov1") is None:
+        pytest.skip("this state can still refuel or visit")
+    assert not can_move(instance, "rexrov1")
     diagnosis = diagnose(instance)
     assert diagnosis.infeasible
-    assert any(f.kind == "stranded" for f in diagnosis.findings)
     result = solve(mission, time_limit=1.0, workers=1, check=False)
     assert result.status is Status.INFEASIBLE
-    assert result.reason is not None and "stranded" in result.reason
+    assert result.reason is not None and "can take no action at all" in result.reason
 
 
 def test_stranded_needs_every_first_step_blocked() -> None:

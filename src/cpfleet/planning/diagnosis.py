@@ -57,6 +57,7 @@ __all__ = [
     "REASON_LIMIT",
     "Diagnosis",
     "Finding",
+    "can_move",
     "diagnose",
     "reachable_waypoints",
     "stranded_reason",
@@ -104,11 +105,17 @@ class Finding:
 
     @classmethod
     def about(
-        cls, kind: str, template: str, subject: str, cause: str, groups: tuple[int, ...]
+        cls,
+        kind: str,
+        template: str,
+        subject: str,
+        cause: str,
+        groups: tuple[int, ...],
+        definite: bool = True,
     ) -> Finding:
         """A groupable finding: ``template`` (with ``{subject}``) about ``subject``, ``cause``."""
         message = f"{template.replace(_SUBJECT, subject)}: {cause}"
-        return cls(kind, message, True, groups, template, subject, cause)
+        return cls(kind, message, definite, groups, template, subject, cause)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready record: kind, message, definite, groups."""
@@ -278,10 +285,38 @@ def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
         if best_need is not None
         else ""
     )
+    if can_move(instance, auv):
+        return (
+            f"{auv} is stranded at {start} with energy {float(e0):.4g}, which {refuel}, and it "
+            f"can reach no visit it could perform{nearest}; cpfleet's routes have no pure "
+            "navigations (to burn energy or to get within reach), so they have no first step, "
+            "but a plan that begins with one may exist"
+        )
     return (
         f"{auv} is stranded at {start} with energy {float(e0):.4g}, which {refuel}, and it "
-        f"can reach no visit it could perform{nearest}; a route has no pure navigations to "
-        "burn energy, so it can take no first step"
+        f"can reach no visit it could perform{nearest} nor navigate anywhere: it can take no "
+        "action at all"
+    )
+
+
+def can_move(instance: PlanningInstance, auv: str) -> bool:
+    """Whether ``auv`` can start some navigation from its start with its initial energy.
+
+    ``e0 >= d(start, w) * rate + reserve + m`` for some waypoint ``w`` it may
+    navigate to.  A stranded AUV (:func:`stranded_reason`) that can move is
+    stranded in cpfleet's route model only: under the domain it may navigate
+    first, burning energy into a refuel window or getting within reach of a
+    visit, so its findings do not prove the mission infeasible.
+    """
+    v = instance.mission.auv(auv)
+    assert v.initial_energy is not None
+    e0 = to_fraction(v.initial_energy)
+    start = v.start
+    return any(
+        w != start
+        and instance.can_navigate(auv, start, w)
+        and e0 >= instance.nav_min_energy(auv, start, w) + ENERGY_MARGIN
+        for w in instance.mission.waypoint_names
     )
 
 
@@ -412,6 +447,7 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
         if not candidates:
             continue
         causes: list[tuple[str, str]] = []
+        stranded_here: list[str] = []  # AUVs whose cause is being stranded at their start
         for auv in candidates:
             if auv not in reach:
                 reach[auv] = reachable_waypoints(instance, auv)
@@ -422,10 +458,14 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
             ok, why = _reachable(instance, auv, group, stranded[auv])
             if ok:
                 break
+            if why in stranded.values():
+                stranded_here.append(auv)
             causes.append(("stranded" if why in stranded.values() else "unreachable", why))
         else:
             kinds = {kind for kind, _ in causes}
             cause = "; ".join(why for _, why in causes)
+            # a stranded AUV that can still navigate proves nothing under the domain
+            definite = not any(can_move(instance, a) for a in stranded_here)
             if kinds == {"stranded"}:
                 kind, template = "stranded", "every AUV able to perform {subject} is stranded"
             elif kinds == {"no_path"}:
@@ -439,7 +479,9 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                 )
             else:  # stranded or without a path
                 kind, template = "unreachable", "no AUV can get to {subject} and perform it"
-            findings.append(Finding.about(kind, template, group.name, cause, (group.index,)))
+            findings.append(
+                Finding.about(kind, template, group.name, cause, (group.index,), definite)
+            )
 
     if instance.needs_transmission:
         findings.extend(_data_findings(instance))
@@ -511,6 +553,7 @@ def _data_findings(instance: PlanningInstance) -> list[Finding]:
                 "",
                 "; ".join(stuck.values()),
                 (),
+                definite=not any(can_move(instance, a) for a in stuck),
             )
         ]
     senders = [a for a in senders if a not in stuck]
