@@ -790,11 +790,12 @@ def solve(
                     workers=1,
                     should_stop=stop_requested,
                     params=ImproveParameters(patience=_IMPROVE_PATIENCE, target=float(bound)),
+                    progress=lambda _it, makespan: report("improve", float(makespan), None),
                 )
             except ScheduleError as exc:  # pragma: no cover - the start schedule exports
                 reasons.append(f"improvement stage failed: {exc}")
             else:
-                if improved.makespan < best_objective:
+                if improved.makespan < improved.start_makespan:
                     candidate = _complete(instance, improved.schedule)
                     if candidate is not None:
                         candidates.append((candidate.makespan, "alns", candidate.schedule,

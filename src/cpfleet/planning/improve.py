@@ -976,7 +976,12 @@ class _Chain:
                 s.score = 0.0
                 s.uses = 0
 
-    def run(self, iterations: int, should_stop: Callable[[], bool] | None) -> _ChainOutcome:
+    def run(
+        self,
+        iterations: int,
+        should_stop: Callable[[], bool] | None,
+        on_best: Callable[[int, int], None] | None = None,
+    ) -> _ChainOutcome:
         p = self.params
         base = float(self.best_key[0])
         t0 = p.start_temperature * base / math.log(2)
@@ -1014,6 +1019,8 @@ class _Chain:
                 previous = self.current.cost
                 before = self.current.orders
                 outcome, new_best = self._offer(candidate, temperature, done)
+                if new_best and on_best is not None:
+                    on_best(done, self.best_key[0])
                 if outcome != -1:
                     for s in (d, r):
                         s.accepted += 1
@@ -1175,6 +1182,7 @@ def improve_schedule(
     workers: int = 1,
     should_stop: Callable[[], bool] | None = None,
     params: ImproveParameters | None = None,
+    progress: Callable[[int, Fraction], None] | None = None,
 ) -> ImproveResult:
     """Improve ``schedule`` by adaptive large-neighbourhood search (see the module docstring).
 
@@ -1201,6 +1209,10 @@ def improve_schedule(
         far is returned.
     params
         Tuning (:class:`ImproveParameters`).
+    progress
+        Called with ``(iteration, makespan)`` at every new best of the chain
+        (one worker only: chains in other processes report at the end).
+        The makespan is the search's exact replica of the export's.
 
     Returns
     -------
@@ -1229,7 +1241,14 @@ def improve_schedule(
 
     if workers == 1 or iterations == 0:
         chain = _Chain(instance, routes, start_ms, allowed_t, seed, params)
-        outcomes = [chain.run(iterations, should_stop)]
+        report = None
+        if progress is not None:
+            callback = progress
+
+            def report(iteration: int, makespan_ms: int) -> None:
+                callback(iteration, Fraction(makespan_ms) * _GRID)
+
+        outcomes = [chain.run(iterations, should_stop, report)]
     else:
         outcomes = _run_chains(
             instance, routes, start_ms, allowed_t, seed, params, iterations, workers, should_stop
