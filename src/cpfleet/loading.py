@@ -22,6 +22,7 @@ for a MISSION argument, ``None`` for a preset or a JSON file)::
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from cpfleet.exceptions import CpfleetInputError
@@ -36,7 +37,7 @@ from cpfleet.scenarios import (
     with_static_refuelling,
 )
 
-__all__ = ["MISSION_SUFFIXES", "REFUELLING_MODES", "load_mission", "problem_file"]
+__all__ = ["MISSION_SUFFIXES", "REFUELLING_MODES", "as_mission", "load_mission", "problem_file"]
 
 #: File suffixes a mission file may have (compared case-insensitively).
 MISSION_SUFFIXES = (".json", ".pddl")
@@ -144,3 +145,24 @@ def _check_robots(robots: int, mission: Mission, spec: str | Path) -> None:
             f"{len(mission.auvs)} ({', '.join(a.name for a in mission.auvs)})",
             field="robots",
         )
+
+
+def as_mission(value: object) -> Mission:
+    """The mission ``value`` is or names: a :class:`Mission`, a preset name or a file path.
+
+    What the API's ``solve()``, ``simulate()`` and ``execute()`` accept as a
+    mission; strings and :class:`os.PathLike` go through :func:`load_mission`.
+
+    Raises
+    ------
+    TypeError
+        For anything else (``None`` included), saying what is expected.
+    """
+    if isinstance(value, Mission):
+        return value
+    if isinstance(value, str | os.PathLike):
+        return load_mission(value if isinstance(value, str) else Path(value))
+    raise TypeError(
+        "mission must be a cpfleet.mission.Mission, a preset name or the path of a .json or "
+        f".pddl mission file, got {type(value).__name__} {value!r}"[:300]
+    )

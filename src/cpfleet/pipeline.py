@@ -52,6 +52,7 @@ import numpy as np
 from cpfleet.budget import Budget
 from cpfleet.checker import check_plan, load_domain, load_problem
 from cpfleet.exceptions import CpfleetInputError
+from cpfleet.loading import as_mission
 from cpfleet.mission import Mission
 from cpfleet.pddl.domain import Domain
 from cpfleet.pddl.task import Problem
@@ -100,20 +101,6 @@ def check_seed(seed: object, field: str = "seed") -> int:
                 return value
     raise CpfleetInputError(
         f"{field} must be an integer in [0, {MAX_SEED}] (2**31 - 1), got {seed!r}", field=field
-    )
-
-
-def _mission_argument(value: object) -> Mission:
-    """The mission ``value`` is or names (see the ``mission`` parameter of :func:`solve`)."""
-    if isinstance(value, Mission):
-        return value
-    if isinstance(value, str | os.PathLike):
-        from cpfleet.loading import load_mission
-
-        return load_mission(value if isinstance(value, str) else Path(value))
-    raise TypeError(
-        "mission must be a cpfleet.mission.Mission, a preset name or the path of a .json or "
-        f".pddl mission file, got {type(value).__name__} {value!r}"[:300]
     )
 
 
@@ -684,7 +671,7 @@ def solve(
         raise CpfleetInputError(f"workers must be an integer >= 1, got {workers!r}")
     seed = check_seed(seed)
     given: object = mission
-    mission = _mission_argument(given)
+    mission = as_mission(given)
     from cpfleet.resources import domain_path
 
     domain_file = Path(domain) if domain is not None else domain_path()
@@ -692,11 +679,12 @@ def solve(
     budget = Budget(time_limit, request=active_request() or StopRequest(), started=started)
     elapsed = budget.elapsed
     # search stages stop at the ceiling less the finishing reserve (refined below)
-    budget.keep(_finish_reserve(mission, time_limit, check))
+    reserve = _finish_reserve(mission, time_limit, check)
+    budget.keep(reserve)
     # the stages' seconds as planned, fixed by the limit and the mission alone:
     # the work counts of the improvement stage and of deterministic CP-SAT
     # follow from them, never from how fast the machine is right now
-    planned = max(0.0, time_limit - _finish_reserve(mission, time_limit, check))
+    planned = max(0.0, time_limit - reserve)
     prepared = _prepare_check(mission, domain_file, flavour, problem) if check else None
 
     instance = compile_instance(mission)

@@ -46,20 +46,12 @@ class _Stoppable(Protocol):
 
 
 class StopRequest:
-    """A request to stop searching, set once and never cleared.
-
-    Attributes
-    ----------
-    signal
-        The number of the signal that set it (``None`` when set by a call of
-        :meth:`set` or not set).
-    """
+    """A request to stop searching, set once and never cleared."""
 
     def __init__(self) -> None:
         self._event = threading.Event()
         self._lock = threading.Lock()
         self._watched: list[_Stoppable] = []
-        self.signal: int | None = None
         self._deadline: tuple[float, Callable[[], float]] | None = None
 
     @property
@@ -88,11 +80,9 @@ class StopRequest:
         """Whether the searches must stop now: a stop was requested or the deadline passed."""
         return self.seconds_left() <= 0.0
 
-    def set(self, signum: int | None = None) -> None:
+    def set(self) -> None:
         """Request the stop and stop every watched search."""
         with self._lock:
-            if not self._event.is_set():
-                self.signal = signum
             self._event.set()
             watched = list(self._watched)
         for solver in watched:
@@ -108,10 +98,6 @@ class StopRequest:
         finally:
             with self._lock:
                 self._watched.remove(solver)
-
-    def wait(self, timeout: float) -> bool:
-        """Wait up to ``timeout`` seconds for the request; whether it is set."""
-        return self._event.wait(timeout)
 
 
 _stack: list[StopRequest] = []
@@ -159,9 +145,9 @@ def stop_on_signals(request: StopRequest | None = None) -> Iterator[StopRequest]
         def handler(signum: int, frame: FrameType | None) -> None:
             if request.is_set:
                 raise KeyboardInterrupt
-            request.set(signum)
+            request.set()
             for outer in enclosing:
-                outer.set(signum)
+                outer.set()
 
         for sig in STOP_SIGNALS:
             if signal.getsignal(sig) is signal.SIG_IGN:

@@ -26,6 +26,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from cpfleet.exceptions import CpfleetError
+from cpfleet.loading import as_mission
 from cpfleet.mission import Mission
 from cpfleet.plan.timed_plan import TimedPlan, read_plan
 from cpfleet.simulator.config import DEFAULT_STEP, SimulationConfig
@@ -54,20 +55,6 @@ CurrentLike = SeaCurrent | tuple[float, float] | Sequence[float]
 FaultLike = Fault | str
 MissionLike = Mission | str | os.PathLike[str]
 PlanLike = TimedPlan | str | os.PathLike[str]
-
-
-def _mission_argument(value: object) -> Mission:
-    """The mission ``value`` is or names: a preset name or a mission file path."""
-    if isinstance(value, Mission):
-        return value
-    if isinstance(value, str | os.PathLike):
-        from cpfleet.loading import load_mission
-
-        return load_mission(value if isinstance(value, str) else Path(value))
-    raise TypeError(
-        "mission must be a cpfleet.mission.Mission, a preset name or the path of a .json or "
-        f".pddl mission file, got {type(value).__name__} {value!r}"[:300]
-    )
 
 
 def _plan_argument(value: object) -> TimedPlan:
@@ -179,7 +166,7 @@ def simulate(
     TypeError
         When ``mission`` or ``plan`` is of none of the accepted types.
     """
-    the_mission = _mission_argument(mission)
+    the_mission = as_mission(mission)
     the_plan = _plan_argument(plan)
     dist = make_disturbances(current, faults, seed, perturbation)
     dispatcher = Dispatcher(
@@ -245,7 +232,7 @@ def execute(
         When ``mission`` or ``plan`` is of none of the accepted types.
     """
     seed = _seed_argument(seed)
-    the_mission = _mission_argument(mission)
+    the_mission = as_mission(mission)
     the_plan = None if plan is None else _plan_argument(plan)
     chosen: Planner = planner if planner is not None else default_planner
     if policy is None:

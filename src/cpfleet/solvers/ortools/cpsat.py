@@ -38,7 +38,6 @@ def new_solver(
     seed: int = 0,
     workers: int = 1,
     deterministic: bool = False,
-    wall_backstop: float | None = None,
 ) -> cp_model.CpSolver:
     """A CP-SAT solver with seed, workers and limits set.
 
@@ -51,9 +50,8 @@ def new_solver(
     workers
         Search workers (ignored, 1, when ``deterministic``).
     deterministic
-        Count ``budget`` in CP-SAT's deterministic time on one worker.
-    wall_backstop
-        Wall-clock limit of a deterministic run (default ``3 * budget + 1``).
+        Count ``budget`` in CP-SAT's deterministic time on one worker, with a
+        wall-clock backstop of ``3 * budget + 1`` s.
     """
     solver = cp_model.CpSolver()
     p = solver.parameters
@@ -63,7 +61,7 @@ def new_solver(
     if deterministic:
         p.num_workers = 1
         p.max_deterministic_time = budget
-        p.max_time_in_seconds = wall_backstop if wall_backstop is not None else 3 * budget + 1
+        p.max_time_in_seconds = 3 * budget + 1
     else:
         p.num_workers = workers
         p.max_time_in_seconds = budget
