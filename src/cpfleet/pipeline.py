@@ -65,11 +65,16 @@ from cpfleet.pddl.task import Problem
 from cpfleet.plan.exact import ExactDurationError, exact_durations
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning.allocation import Allocation, allocate
-from cpfleet.planning.diagnosis import diagnose
+from cpfleet.planning.diagnosis import diagnose, navigation_gain
 from cpfleet.planning.export import Export, ScheduleError, export_schedule
 from cpfleet.planning.heuristic import HeuristicError, construct_schedule, hint_schedule
 from cpfleet.planning.improve import ImproveParameters, improve_schedule
-from cpfleet.planning.instance import PlanningInstance, check_energy_options, compile_instance
+from cpfleet.planning.instance import (
+    PlanningInstance,
+    StepKind,
+    check_energy_options,
+    compile_instance,
+)
 from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
 from cpfleet.result import ProgressEvent, Result, Status, TracePoint, visits_of
@@ -896,6 +901,9 @@ def solve(
 
     cp_status: str | None = None
     cp_bound = Fraction(0)
+    # CP-SAT's route model has no pure navigations: its optimum, bound and
+    # infeasibility hold under the domain only when they cannot help
+    beyond_cp = navigation_gain(instance)
     # Export and check of the final plan follow CP-SAT; keep time for them so
     # the whole solve stays within ``time_limit`` (less once the check's
     # problem is parsed).
@@ -914,7 +922,7 @@ def solve(
         def on_progress(event: ProgressEvent) -> None:
             live[0] += 1
             objective = event.objective if math.isfinite(event.objective) else None
-            report("cp-sat", objective, event.bound)
+            report("cp-sat", objective, event.bound if beyond_cp is None else None)
 
         try:
             outcome = solve_cp(
@@ -948,19 +956,36 @@ def solve(
             except ScheduleError as exc:
                 reasons.append(f"the CP-SAT schedule cannot be exported: {exc}")
         elif outcome.infeasibility_reason:
-            reasons.append(str(outcome.infeasibility_reason))
+            navigations = (
+                0 if heuristic_schedule is None else heuristic_schedule.count(StepKind.NAVIGATE)
+            )
+            if navigations:
+                reasons.append(
+                    f"CP-SAT's route model has no pure navigations, and the plan needs "
+                    f"{navigations}: {outcome.infeasibility_reason}"
+                )
+            else:
+                reasons.append(str(outcome.infeasibility_reason))
         if not live[0]:
             for point in outcome.trace:
-                if point.objective < best_objective or point.bound > best_bound:
+                point_bound = point.bound if beyond_cp is None else 0.0
+                if point.objective < best_objective or point_bound > best_bound:
                     best_objective = min(best_objective, point.objective)
-                    best_bound = max(best_bound, point.bound)
+                    best_bound = max(best_bound, point_bound)
                     trace.append(TracePoint(cp_start + point.seconds, best_objective, best_bound))
 
-    bound = max(bound, cp_bound)
+    if beyond_cp is None:
+        bound = max(bound, cp_bound)
     candidates.sort(key=lambda c: (c[0], _SOLVER_RANK[c[1]]))
     if not candidates:
         if cp_status == "infeasible":
-            status = Status.INFEASIBLE if mode == "joint" else Status.UNKNOWN
+            status = Status.INFEASIBLE if mode == "joint" and beyond_cp is None else Status.UNKNOWN
+            if mode == "joint" and beyond_cp is not None:
+                reasons.insert(
+                    0,
+                    "no plan in cpfleet's route model, infeasibility not proven: pure "
+                    f"navigations, which CP-SAT's model has not, may give one ({beyond_cp})",
+                )
             if mode == "ga":
                 left = time_limit - elapsed()
                 if len(mission.auvs) > 1 and left >= _FALLBACK_MIN_SECONDS:
@@ -1020,7 +1045,13 @@ def solve(
     plan = exported.plan
     status = Status.FEASIBLE
     if cp_status == "optimal" and any(c[1] == "cp-sat" and c[0] >= makespan for c in candidates):
-        status = Status.OPTIMAL
+        if beyond_cp is None:
+            status = Status.OPTIMAL
+        elif makespan > bound:
+            reasons.append(
+                "CP-SAT proved the plan optimal among plans without pure navigations; not "
+                f"proven under the domain, where they may help ({beyond_cp})"
+            )
     if makespan <= bound:
         status = Status.OPTIMAL
     report("export", float(makespan), float(bound))

@@ -697,4 +697,6 @@ def _step(record: Mapping[str, Any]) -> Step:
             sample=bool(record["send_sample"]),
             start=start,
         )
+    if kind is StepKind.NAVIGATE:
+        return Step.navigate(str(record["waypoint"]), start)
     return Step.refuel(str(record["waypoint"]), start)

@@ -17,7 +17,7 @@ import cpfleet.planning.allocation as allocation_module
 from cpfleet.mission import Mission
 from cpfleet.pipeline import solve
 from cpfleet.planning.allocation import allocate
-from cpfleet.planning.diagnosis import REASON_LIMIT, Diagnosis, Finding
+from cpfleet.planning.diagnosis import REASON_LIMIT, Diagnosis, Finding, diagnose
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import compile_instance
 from cpfleet.result import Status
@@ -195,3 +195,18 @@ def test_skipped_cp_sat_says_which_share_of_which_time_its_build_exceeds() -> No
     assert reason is not None and reason.startswith("CP-SAT skipped")
     assert "does not fit" not in reason
     assert "more than the 50% of CP-SAT's" in reason and "the rest is for the search" in reason
+
+
+def test_a_margin_that_closes_every_refuel_window_is_the_reason_given() -> None:
+    # reserve 10 + margin 20 % of 100 leave nothing under the 30 % refuel bound
+    mission = load_preset("problem_1", 1)
+    instance = compile_instance(mission, energy_model="safe", energy_margin=0.2)
+    diagnosis = diagnose(instance)
+    assert diagnosis.infeasible
+    assert diagnosis.reason is not None and "no refuel window" in diagnosis.reason
+    assert "energy margin 0.2" in diagnosis.reason
+    result = solve(mission, time_limit=2.0, workers=1, energy_margin=0.2)
+    assert result.status is Status.INFEASIBLE
+    assert result.reason is not None and "no refuel window" in result.reason
+    # a smaller margin leaves a window
+    assert not diagnose(compile_instance(mission, energy_margin=0.1)).infeasible

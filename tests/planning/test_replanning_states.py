@@ -17,7 +17,7 @@ from missions import assert_valid_cpfleet
 from cpfleet.mission import GoalKind, Mission
 from cpfleet.pipeline import solve
 from cpfleet.planning.allocation import allocate
-from cpfleet.planning.diagnosis import can_move, diagnose, stranded_reason
+from cpfleet.planning.diagnosis import burn_refuel, can_move, diagnose, stranded_reason
 from cpfleet.planning.export import schedule_to_plan
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import StepKind, compile_instance
@@ -62,26 +62,39 @@ def test_no_valid_route_found_at_high_consumption_rate(
 
 
 @pytest.mark.parametrize(
-    ("waypoint", "energy", "done_points", "refuel"),
-    [
-        ("wp25", 58.0, 20, "refuel bound"),
-        # 286 m from its dock: the refuel sails first, and 52 cannot sail there
-        ("wp1", 52.0, 0, "too little to reach the dock wp7 (55.78)"),
-        ("wp7", 55.0, 20, "refuel bound"),
-    ],
+    ("waypoint", "energy", "done_points"),
+    [("wp25", 58.0, 20), ("wp7", 55.0, 20)],
 )
-def test_stranded_state_is_diagnosed(
-    waypoint: str, energy: float, done_points: int, refuel: str
+def test_a_state_above_the_refuel_bound_begins_with_a_pure_navigation(
+    waypoint: str, energy: float, done_points: int
 ) -> None:
-    # no refuel, and every visit (and the TC) is out of reach
+    # every visit (and the TC) is out of reach and the energy is above the
+    # refuel bound: one navigation burns it into a refuel's window first
     mission = _state(waypoint, energy, done_points)
     instance = compile_instance(mission)
+    assert stranded_reason(instance, "rexrov1") is None
+    assert burn_refuel(instance, "rexrov1") is not None
+    assert not any(f.kind == "stranded" for f in diagnose(instance).findings)
+    result = solve(mission, time_limit=1.0, workers=1, seed=0)
+    assert result.status is Status.FEASIBLE
+    assert result.schedule is not None and result.plan is not None
+    first, second = result.schedule.routes["rexrov1"][:2]
+    assert first.kind is StepKind.NAVIGATE and second.kind is StepKind.REFUEL
+    assert result.reason is None or "no pure navigations" in result.reason
+    assert_valid_cpfleet(mission, result.plan)
+
+
+def test_a_state_too_empty_to_reach_a_dock_is_stranded_but_not_infeasible() -> None:
+    # 286 m from its dock: the refuel sails first, and 52 cannot sail there,
+    # nor reach a refuel after one navigation
+    mission = _state("wp1", 52.0, 0)
+    instance = compile_instance(mission)
     why = stranded_reason(instance, "rexrov1")
-    assert why is not None and refuel in why and waypoint in why
-    # it may still navigate (burning energy into the refuel window): the route
-    # model has no such step, so no plan is found, but none is ruled out
+    assert why is not None and "too little to reach the dock wp7 (55.78)" in why and "wp1" in why
+    # it may still navigate: a plan that begins with several navigations is not ruled out
     assert can_move(instance, "rexrov1")
-    assert "a plan that begins with one may exist" in why
+    assert burn_refuel(instance, "rexrov1") is None
+    assert "a plan that begins with several navigations may exist" in why
     diagnosis = diagnose(instance)
     assert not diagnosis.infeasible
     assert any(f.kind == "stranded" and not f.definite for f in diagnosis.findings)

@@ -97,9 +97,12 @@ def test_route_evaluation_uses_the_sailing_window(
 def test_solve_plans_the_far_dock_mission_and_the_plan_is_valid() -> None:
     mission = tiny_mission(**FAR_DOCK)  # type: ignore[arg-type]
     result = solve(mission, time_limit=5, seed=0, workers=1, deterministic=True)
-    assert result.status is Status.OPTIMAL
+    # CP-SAT proves its optimum, but its model has no pure navigations, which
+    # may help here (a leg needs more than the refuel bound): not a proof
+    assert result.status is Status.FEASIBLE
+    assert result.reason is not None and "without pure navigations" in result.reason
     assert result.plan is not None and result.plan_valid is True
-    assert result.makespan - result.lower_bound < Fraction(1, 100)
+    assert result.lower_bound <= result.makespan
     actions = sorted(result.plan.actions, key=lambda a: a.start)
     mine = [a for a in actions if "rexrov1" in a.args[:2]]
     refuels = [i for i, a in enumerate(mine) if a.name == "rexrov_refuelling"]

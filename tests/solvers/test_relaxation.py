@@ -20,6 +20,8 @@ from cpfleet.solvers.ortools.relaxation import (
     asv_bound,
     least_sends,
     metric_closure,
+    refuel_detours,
+    refuel_stops,
     relaxation_bound,
     walk_bound,
 )
@@ -285,7 +287,7 @@ def test_walk_bound_with_refuel_terms_places_the_refuel_on_the_cheapest_leg() ->
     xs = np.array([0.0, 10.0, 20.0, 12.0])
     closure = np.abs(xs[:, None] - xs[None, :])
     terms = RefuelTerms(
-        docks={0: [3], 1: [3], 2: [3]},
+        stops=((0, 3), (1, 3), (2, 3)),
         after=Fraction(12),
         rate=Fraction(1),
         rest=Fraction(0),  # 20 m of travel and a detour need two refuels of 12
@@ -327,3 +329,26 @@ def test_asv_bound_holds_against_the_optimum_of_two_auvs_that_both_refuel() -> N
     )
     assert out.status == "optimal" and out.objective_makespan is not None
     assert 0 < relax.asv <= relax.makespan <= out.objective_makespan
+
+
+def test_a_refuel_after_a_pure_navigation_may_use_a_dock_on_the_way() -> None:
+    # a line: p at 0, q at 20, p's dock at -10, w at 15 whose dock is at 16
+    xs = np.array([0.0, 20.0, -10.0, 15.0, 16.0])
+    closure = np.abs(xs[:, None] - xs[None, :])
+    own = refuel_detours(((0, 2),), closure, [0], [1])
+    # from p itself: 10 to its dock, 30 on to q, 20 saved
+    assert own[0, 0] == pytest.approx(20.0)
+    # sailing to w first reaches the dock between p and q: no detour at all
+    via = refuel_detours(((0, 2), (3, 4)), closure, [0], [1])
+    assert via[0, 0] == pytest.approx(0.0)
+    # no stop at all: no refuel on the leg
+    assert np.isinf(refuel_detours((), closure, [0], [1])[0, 0])
+
+
+def test_the_relaxation_knows_every_waypoint_a_refuel_may_start_from() -> None:
+    inst = compile_instance(tiny_mission(initial_energy=25.0))
+    index, _ = metric_closure(inst)
+    stops = refuel_stops(inst, ["rexrov1"], index)
+    names = {w for w in inst.mission.waypoint_names if inst.refuel_dock("rexrov1", w)}
+    assert {w for w, _ in stops} == {index[w] for w in names}
+    assert all(inst.refuel_dock("rexrov1", n) is not None for n in names)

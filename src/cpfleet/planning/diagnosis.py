@@ -23,10 +23,11 @@ transmissions), so a solver need not run.
 * an AUV *stranded* at its start: it cannot take any first step of a route.
   Its energy is above the refuel bound (or no refuel is possible from there)
   and too low to reach and perform any visit it could do, and it cannot
-  transmit there and then.  A cpfleet route has no pure navigations to burn
-  energy down to the refuel bound, so such an AUV can do nothing, and only
-  the other AUVs count for its goals (a replanning state with a high
-  observed consumption rate can be such a state);
+  transmit there and then, nor refuel after one pure navigation (which burns
+  energy down to the refuel bound).  A cpfleet route navigates only into a
+  visit, a send or a refuel, so such an AUV can do nothing, and only the other
+  AUVs count for its goals (a replanning state with a high observed
+  consumption rate can be such a state);
 * a data goal without a transmission centre the AUVs may act at, or with no
   AUV able to fill a store exactly (a send needs a full store), counting the
   data every goal it can perform would add;
@@ -46,10 +47,14 @@ few, and is capped at :data:`REASON_LIMIT` characters;
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
+
+from cpfleet.geometry import shortest_path_lengths
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, VisitGroup
 from cpfleet.vocabulary import to_fraction
 
@@ -57,9 +62,12 @@ __all__ = [
     "REASON_LIMIT",
     "Diagnosis",
     "Finding",
+    "burn_refuel",
     "can_move",
     "diagnose",
+    "navigation_gain",
     "reachable_waypoints",
+    "shortcut",
     "stranded_reason",
 ]
 
@@ -229,6 +237,8 @@ def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
     )
     if dock is not None and instance.refuel_min_energy(auv, start, dock) + m <= e0 <= top - m:
         return None
+    if burn_refuel(instance, auv) is not None:
+        return None
     best_need: tuple[Fraction, str] | None = None
 
     def arrive(wp: str, required: Fraction) -> Fraction | None:
@@ -288,15 +298,145 @@ def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
     if can_move(instance, auv):
         return (
             f"{auv} is stranded at {start} with energy {float(e0):.4g}, which {refuel}, and it "
-            f"can reach no visit it could perform{nearest}; cpfleet's routes have no pure "
-            "navigations (to burn energy or to get within reach), so they have no first step, "
-            "but a plan that begins with one may exist"
+            f"can reach no visit it could perform{nearest}, nor a refuel after one pure "
+            "navigation; cpfleet's routes navigate only into a visit, a send or a refuel, so "
+            "they have no first step, but a plan that begins with several navigations may exist"
         )
     return (
         f"{auv} is stranded at {start} with energy {float(e0):.4g}, which {refuel}, and it "
         f"can reach no visit it could perform{nearest} nor navigate anywhere: it can take no "
         "action at all"
     )
+
+
+def burn_refuel(instance: PlanningInstance, auv: str) -> str | None:
+    """A waypoint ``w`` that ``auv`` may navigate to from its start and refuel from.
+
+    ``e0 >= d(start, w) * rate + reserve + m`` and ``e = e0 - d(start, w) *
+    rate`` within the refuel window of ``w``: the first steps of a route that
+    burns the energy above the refuel bound (``None`` when there is none).
+    """
+    v = instance.mission.auv(auv)
+    assert v.initial_energy is not None
+    e0 = to_fraction(v.initial_energy)
+    m = ENERGY_MARGIN
+    start = v.start
+    for w in instance.mission.waypoint_names:
+        if w == start or not instance.can_navigate(auv, start, w):
+            continue
+        if e0 < instance.nav_min_energy(auv, start, w) + m:
+            continue
+        dock = instance.refuel_dock(auv, w)
+        if dock is None:
+            continue
+        e = e0 - instance.nav_energy(auv, start, w)
+        low = instance.refuel_min_energy(auv, w, dock) + m
+        if low <= e <= instance.refuel_start_max_energy(auv, w, dock) - m:
+            return w
+    return None
+
+
+def _leg_matrix(instance: PlanningInstance) -> np.ndarray:
+    """Leg lengths between the mission's waypoints (``inf``: no leg), cached."""
+    memo = instance._memo
+    key = ("leg_matrix",)
+    cached = memo.get(key)
+    if isinstance(cached, np.ndarray):
+        return cached
+    mission = instance.mission
+    names = list(mission.waypoint_names)
+    n = len(names)
+    legs = np.full((n, n), np.inf)
+    for i, a in enumerate(names):
+        legs[i, i] = 0.0
+        for j, b in enumerate(names):
+            if i != j and mission.has_distance(a, b):
+                legs[i, j] = mission.distance(a, b)
+    memo[key] = legs
+    return legs
+
+
+def shortcut(instance: PlanningInstance) -> str | None:
+    """A pair of waypoints a chain of legs joins better than a leg (``None``: none).
+
+    ``None`` means the distance table is its own metric closure ``d = d*``:
+    every pair joined by some chain has a leg, and none is longer than a
+    chain, so a navigation through other waypoints never saves energy or time.
+    """
+    memo = instance._memo
+    key = ("shortcut",)
+    if key in memo:
+        cached = memo[key]
+        assert cached is None or isinstance(cached, str)
+        return cached
+    names = list(instance.mission.waypoint_names)
+    legs = _leg_matrix(instance)
+    closure = shortest_path_lengths(legs)
+    reason: str | None = None
+    shorter = np.argwhere(closure < legs - 1e-9)
+    if len(shorter):
+        i, j = (int(x) for x in shorter[0])
+        if math.isfinite(legs[i, j]):
+            reason = (
+                f"the leg {names[i]} -> {names[j]} ({legs[i, j]:.6g} m) is longer than a chain "
+                f"of legs ({closure[i, j]:.6g} m)"
+            )
+        else:
+            reason = f"{names[j]} is reached from {names[i]} only through other waypoints"
+    memo[key] = reason
+    return reason
+
+
+def navigation_gain(instance: PlanningInstance) -> str | None:
+    """Why a plan with pure navigations between steps may beat every plan without.
+
+    CP-SAT's route model has no pure navigations (the heuristic's routes have
+    one before a refuel), so its optimum, bound and infeasibility proofs hold
+    under the domain only when such navigations cannot help.  They cannot when
+
+    * the distance table is its own metric closure ``d = d*`` (every pair has
+      a leg, none longer than a chain through other waypoints), so no
+      navigation shortens a leg or reaches a waypoint a leg does not;
+    * and, when an AUV may refuel, it refuels at one dock only and no leg
+      between waypoints it may act at needs more than its refuel bound
+      ``d * rate + reserve <= threshold * capacity - m``: an AUV above the
+      bound can always go on, so it never needs to burn energy into the
+      window, and sailing elsewhere first cannot choose a better dock.
+
+    Returns ``None`` when both hold, otherwise the first condition that fails.
+    """
+    memo = instance._memo
+    key = ("navigation_gain",)
+    if key in memo:
+        cached = memo[key]
+        assert cached is None or isinstance(cached, str)
+        return cached
+    mission = instance.mission
+    names = list(mission.waypoint_names)
+    legs = _leg_matrix(instance)
+    reason = shortcut(instance)
+    for vehicle in instance.auvs if reason is None else ():
+        a = vehicle.name
+        docks = {d for w in names if (d := instance.refuel_dock(a, w)) is not None}
+        if not docks:
+            continue
+        if len(docks) > 1:
+            reason = f"{a} may refuel at {len(docks)} docks"
+            break
+        acts = [i for i, w in enumerate(names) if mission.may_act(a, w)]
+        sub = legs[np.ix_(acts, acts)]
+        longest = float(np.max(sub[np.isfinite(sub)], initial=0.0))
+        rate = to_fraction(vehicle.consumption_rate)
+        need = to_fraction(longest) * rate + instance.nav_reserve(a)
+        top = instance.refuel_max_energy(a) - ENERGY_MARGIN
+        if need > top:
+            reason = (
+                f"{a}'s longest leg needs {float(need):.4g} energy, above its refuel bound "
+                f"{float(top + ENERGY_MARGIN):.4g}"
+            )
+            break
+    memo[key] = reason
+    return reason
 
 
 def can_move(instance: PlanningInstance, auv: str) -> bool:
@@ -464,8 +604,12 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
         else:
             kinds = {kind for kind, _ in causes}
             cause = "; ".join(why for _, why in causes)
-            # a stranded AUV that can still navigate proves nothing under the domain
-            definite = not any(can_move(instance, a) for a in stranded_here)
+            # a stranded AUV that can still navigate proves nothing under the
+            # domain, nor does a battery's reach when a chain of legs is shorter
+            # than a leg (the reach is measured along single legs)
+            definite = not any(can_move(instance, a) for a in stranded_here) and (
+                "unreachable" not in kinds or shortcut(instance) is None
+            )
             if kinds == {"stranded"}:
                 kind, template = "stranded", "every AUV able to perform {subject} is stranded"
             elif kinds == {"no_path"}:
@@ -490,7 +634,8 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
         any(instance.refuel_dock(a.name, w) is not None for w in mission.waypoint_names)
         for a in instance.auvs
     )
-    if not usable_docks:
+    closed = _closed_window(instance) if usable_docks else None
+    if not usable_docks or closed is not None:
         available = sum((_initial(instance, a.name) for a in instance.auvs), start=Fraction(0))
         needed = Fraction(0)
         for group in instance.groups:
@@ -516,7 +661,10 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
             if legs:
                 needed += min(legs)
         if needed > available:
-            what = "no ASV" if mission.asv is None else "no usable dock"
+            if closed is not None:
+                what = closed
+            else:
+                what = "no ASV" if mission.asv is None else "no usable dock"
             findings.append(
                 Finding(
                     "energy",
@@ -526,6 +674,39 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                 )
             )
     return Diagnosis(tuple(findings))
+
+
+def _closed_window(instance: PlanningInstance) -> str | None:
+    """Why no AUV can ever refuel although docks exist (``None``: some AUV can).
+
+    A refuel from ``w`` needs ``refuel_min_energy <= e <= refuel_start_max_energy``
+    (the sail to the dock, the reserve in the safe model and the margin ``F *
+    capacity`` against the refuel bound); when that window is empty at every
+    waypoint for every AUV, no refuel can happen.
+    """
+    m = ENERGY_MARGIN
+    least: tuple[Fraction, Fraction, str] | None = None
+    for vehicle in instance.auvs:
+        a = vehicle.name
+        for w in instance.mission.waypoint_names:
+            dock = instance.refuel_dock(a, w)
+            if dock is None:
+                continue
+            low = instance.refuel_min_energy(a, w, dock)
+            high = instance.refuel_start_max_energy(a, w, dock)
+            if low + m <= high - m:
+                return None
+            if least is None or low - high < least[0] - least[1]:
+                least = (low, high, a)
+    if least is None:
+        return None
+    low, high, a = least
+    margin = instance.energy_margin
+    held = f", the energy margin {float(margin):g} of the capacity included" if margin else ""
+    return (
+        f"no refuel window (a refuel of {a} needs at least {float(low):.4g} energy{held}, "
+        f"more than the refuel bound allows, {float(high):.4g})"
+    )
 
 
 def _initial(instance: PlanningInstance, auv: str) -> Fraction:

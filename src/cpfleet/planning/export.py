@@ -4,8 +4,9 @@ Actions
 -------
 Each AUV's route becomes the domain's actions: ``rexrov_navigate`` between steps
 at different waypoints (none into a refuel, whose action carries the AUV to the
-dock), the visit's actions (:attr:`VisitOption.actions`), the send actions of a
-transmission, and ``rexrov_refuelling (asv, auv, from, dock)`` followed by
+dock; a pure navigation step is only that action), the visit's actions
+(:attr:`VisitOption.actions`), the send actions of a transmission, and
+``rexrov_refuelling (asv, auv, from, dock)`` followed by
 ``rexrov_undock (auv, dock)`` (a refuel that sails first navigates to the dock
 and refuels from there: :meth:`~PlanningInstance.refuel_legs`).  The ASV serves
 the refuels one at a time: before each one it sails to the dock
@@ -184,7 +185,7 @@ def _expand(instance: PlanningInstance, auv: str, route: tuple[Step, ...]) -> li
             option = instance.option(auv, step.group)
             assert option is not None
             items.extend(_Item(a.name, a.args, a.duration, index) for a in option.actions)
-        else:
+        elif step.kind is StepKind.TRANSMIT:
             for a in instance.send_actions(auv, step.send_image, step.send_sample):
                 items.append(_Item(a.name, a.args, a.duration, index, resource=_TC))
     return items
@@ -197,7 +198,7 @@ def _planned_orders(
     refuels: list[tuple[Fraction, str, int]] = []
     sends: list[tuple[Fraction, str, int]] = []
     for auv, i, step in schedule.steps():
-        if step.kind is StepKind.GOAL:
+        if step.kind in (StepKind.GOAL, StepKind.NAVIGATE):
             continue
         if step.start is None:
             return None
@@ -279,7 +280,7 @@ def export_schedule(
         actions.append(TimedAction(start, item.name, item.args, duration))
         end = start + duration
         key = (auv, item.step)
-        if item.name != Action.NAVIGATE:
+        if item.name != Action.NAVIGATE or routes[auv][item.step].kind is StepKind.NAVIGATE:
             previous = step_times.get(key)
             step_times[key] = (previous[0] if previous is not None else start, end)
         ready[auv] = end + SEPARATION

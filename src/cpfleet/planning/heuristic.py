@@ -141,6 +141,24 @@ class HeuristicResult:
 # ---------------------------------------------------------------------------
 
 
+@dataclass(frozen=True, slots=True)
+class _Burn:
+    """A refuel after a pure navigation ``p -> waypoint`` (from ``p``'s point of view).
+
+    ``time`` is the navigation's plus the refuel's (undock included), ``drain``
+    the navigation's energy, and ``low <= e <= high`` the energy at ``p`` that
+    allows both: the navigation's ``drain + reserve`` and the refuel's window
+    shifted by ``drain``.
+    """
+
+    waypoint: str
+    dock: str
+    time: float
+    drain: float
+    low: float
+    high: float
+
+
 class _Vehicle:
     """Floating-point travel data of one AUV (cached per leg and per visit)."""
 
@@ -166,6 +184,7 @@ class _Vehicle:
         self._time: dict[tuple[str, str], float] = {}
         self._refuel: dict[str, tuple[str, float, float, float] | None] = {}
         self._visit: dict[int, tuple[float, float, float]] = {}
+        self._burns: dict[str, tuple[_Burn, ...]] = {}
 
     def leg(self, a: str, b: str) -> tuple[float, float] | None:
         """``(time, energy)`` of navigating ``a -> b``, ``None`` when impossible."""
@@ -215,6 +234,31 @@ class _Vehicle:
                 duration + self.undock,
             )
         self._refuel[p] = value
+        return value
+
+    def burns(self, p: str) -> tuple[_Burn, ...]:
+        """Refuels after a pure navigation from ``p``, fastest first (see :class:`_Burn`)."""
+        cached = self._burns.get(p)
+        if cached is not None:
+            return cached
+        inst = self.instance
+        found: list[_Burn] = []
+        for w in inst.mission.waypoint_names:
+            if w == p:
+                continue
+            leg = self.leg(p, w)
+            info = self.refuel(w)
+            if leg is None or info is None:
+                continue
+            dock, least, most, duration = info
+            t, drain = leg
+            low = drain + max(self.reserve, least)
+            high = drain + most
+            if low < high:
+                found.append(_Burn(w, dock, t + duration, drain, low, high))
+        found.sort(key=lambda b: (b.time, b.waypoint))
+        value = tuple(found)
+        self._burns[p] = value
         return value
 
     def visit(self, option: VisitOption) -> tuple[float, float, float]:
@@ -710,22 +754,46 @@ def _station_programme(
             tc,
         )
 
-    def with_refuel(st: _State, pos: str) -> tuple[_State, str] | None:
+    def with_refuel(st: _State, pos: str) -> list[tuple[_State, str]]:
+        """The refuel from ``pos``, or when ``st`` is too full for it, the fastest
+        refuel per dock after one pure navigation that burns the surplus."""
         out = refuel(pos, st.energy)
-        if out is None:
-            return None
-        dock, e2, dt = out
-        return (
-            _State(
-                e2,
-                st.time + dt,
+        if out is not None:
+            dock, e2, dt = out
+            return [
+                (
+                    _State(
+                        e2,
+                        st.time + dt,
+                        st.sent_image,
+                        st.sent_sample,
+                        st.sent_any,
+                        _Trail(st.trail, Step.refuel(dock)),
+                    ),
+                    dock,
+                )
+            ]
+        info = vehicle.refuel(pos)
+        e = st.energy
+        if info is not None and e < info[2] - m:
+            return []  # too empty: a navigation would only drain more
+        found: list[tuple[_State, str]] = []
+        docks: set[str] = set()
+        for b in vehicle.burns(pos):
+            if b.dock in docks or not b.low + m <= e <= b.high - m:
+                continue
+            docks.add(b.dock)
+            trail = _Trail(_Trail(st.trail, Step.navigate(b.waypoint)), Step.refuel(b.dock))
+            state = _State(
+                vehicle.after_refuel,
+                st.time + b.time,
                 st.sent_image,
                 st.sent_sample,
                 st.sent_any,
-                _Trail(st.trail, Step.refuel(dock)),
-            ),
-            dock,
-        )
+                trail,
+            )
+            found.append((state, b.dock))
+        return found
 
     first = 0
     layers: list[list[_State]] = [[_State(vehicle.energy0, 0.0, False, False, False, None)]]
@@ -763,13 +831,10 @@ def _station_programme(
                 if sent is not None:
                     options.append(sent)
                     if k < n:
-                        r = with_refuel(*sent)
-                        if r is not None:
-                            options.append(r)
+                        options.extend(with_refuel(*sent))
             if k < n or combos:
                 # at the end a refuel only serves a send that needs the energy
-                r = with_refuel(s, here)
-                if r is not None:
+                for r in with_refuel(s, here):
                     if k < n:
                         options.append(r)
                     for ci, cs in combos:
@@ -1249,6 +1314,8 @@ def hint_schedule(instance: PlanningInstance, hint: TimedPlan | Schedule) -> Sch
                     routes[target].append(
                         Step.transmit(step.waypoint, image=step.send_image, sample=step.send_sample)
                     )
+                elif step.kind is StepKind.NAVIGATE:
+                    routes[target].append(Step.navigate(step.waypoint))
                 else:
                     routes[target].append(Step.refuel(step.waypoint))
         return Schedule({a: tuple(r) for a, r in routes.items()})
@@ -1264,9 +1331,20 @@ def hint_schedule(instance: PlanningInstance, hint: TimedPlan | Schedule) -> Sch
             if len(action.args) < 4:
                 continue
             refueller = names.get(action.args[1])
+            origin = waypoints.get(action.args[2])
             dock = waypoints.get(action.args[3])
             if refueller is not None and dock is not None:
-                routes[refueller].append(Step.refuel(dock))
+                trail = routes[refueller]
+                here = trail[-1].waypoint if trail else instance.mission.auv(refueller).start
+                sails_first = (
+                    origin == dock
+                    and instance.refuel_dock(refueller, here) == dock
+                    and instance.refuel_sails_first(refueller, here, dock)
+                )
+                if origin is not None and origin != here and not sails_first:
+                    # the AUV sailed to the refuel's origin for nothing else
+                    trail.append(Step.navigate(origin))
+                trail.append(Step.refuel(dock))
             continue
         if not action.args:
             continue

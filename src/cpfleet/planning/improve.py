@@ -415,7 +415,7 @@ class _Clock:
             if step.kind is StepKind.GOAL:
                 assert step.group is not None
                 run += self.visit(auv, step.group)
-            else:
+            elif step.kind is StepKind.TRANSMIT:
                 if run:
                     out.append((0, run, 0, ""))
                     run = 0

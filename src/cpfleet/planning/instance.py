@@ -128,6 +128,9 @@ class StepKind(StrEnum):
     GOAL = "goal"
     TRANSMIT = "transmit"
     REFUEL = "refuel"
+    #: a pure navigation: the AUV sails to the step's waypoint and acts nowhere
+    #: there (to burn energy into a refuel's window, or to reach another dock)
+    NAVIGATE = "navigate"
 
 
 @dataclass(frozen=True, slots=True)

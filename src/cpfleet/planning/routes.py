@@ -7,7 +7,8 @@ applies the rules of :mod:`cpfleet.planning.instance` with the planners'
 inequality:
 
 * **navigation** ``p -> w`` (between steps at different waypoints, except into a
-  refuel): a distance must exist, ``rexrov_can_act(auv, w)``, the duration must be
+  refuel, and for a pure navigation step, which does nothing else): a distance
+  must exist, ``rexrov_can_act(auv, w)``, the duration must be
   positive, and ``e >= d(p, w) * rate + reserve + m``; then ``e -= d(p, w) * rate``
   and ``w`` becomes inspected;
 * **goal visit**: the AUV must have an option for the group; if the visit
@@ -233,6 +234,10 @@ def evaluate_route(instance: PlanningInstance, auv: str, route: Sequence[Step]) 
                     image = 0
                 if step.send_sample:
                     sample = 0
+            elif step.kind is StepKind.NAVIGATE:
+                if position == step.waypoint:
+                    raise _RuleError(index, f"{label}: {auv} is already at {step.waypoint}")
+                navigate(index, step.waypoint)
             else:
                 dock = instance.refuel_dock(auv, position)
                 if dock is None:

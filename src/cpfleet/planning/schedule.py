@@ -1,7 +1,7 @@
 """Route-level solutions: what every planner of cpfleet produces.
 
 A :class:`Schedule` fixes, per AUV, the ordered :class:`Step` s of its route
-(goal visits, transmissions, refuels) and, optionally, a planned start time per
+(goal visits, transmissions, refuels, pure navigations) and, optionally, a planned start time per
 step.  The planned times are only used to order the steps that share a
 resource (the ASV serves refuels one at a time; the TC channel carries one send
 at a time); the exporter (:mod:`cpfleet.planning.export`) recomputes exact
@@ -28,10 +28,11 @@ class Step:
     Attributes
     ----------
     kind
-        Goal visit, transmission or refuel.
+        Goal visit, transmission, refuel or pure navigation.
     waypoint
         Where the step's actions take place: the observation point's waypoint,
-        the transmission centre, or the dock refuelled at.
+        the transmission centre, the dock refuelled at, or where a pure
+        navigation ends.
     group
         Index of the visit group (goal visits only).
     send_image, send_sample
@@ -71,6 +72,10 @@ class Step:
     def refuel(cls, dock: str, start: Fraction | None = None) -> Step:
         return cls(StepKind.REFUEL, dock, start=start)
 
+    @classmethod
+    def navigate(cls, waypoint: str, start: Fraction | None = None) -> Step:
+        return cls(StepKind.NAVIGATE, waypoint, start=start)
+
     def __str__(self) -> str:
         if self.kind is StepKind.GOAL:
             return f"goal#{self.group}@{self.waypoint}"
@@ -78,6 +83,8 @@ class Step:
             sent = (("image", self.send_image), ("sample", self.send_sample))
             what = "+".join(name for name, on in sent if on)
             return f"send[{what}]@{self.waypoint}"
+        if self.kind is StepKind.NAVIGATE:
+            return f"navigate@{self.waypoint}"
         return f"refuel@{self.waypoint}"
 
 

@@ -106,6 +106,9 @@ def _map_steps(
                     problems.append(f"{auv} step {pos}: visit group {step.group} is not allowed")
                     continue
                 visit = Visit(node)
+            elif step.kind is StepKind.NAVIGATE:
+                problems.append(f"{auv} step {pos}: the route model has no pure navigation")
+                continue
             elif step.kind is StepKind.REFUEL:
                 copies = net.docks.get(step.waypoint, ())
                 k = used.get(step.waypoint, 0)

@@ -24,14 +24,18 @@ Lengths are measured in the *metric closure* ``d*`` of the mission's
 distances (shortest paths), which is never longer than a leg and satisfies
 the triangle inequality, so removing a node from a walk never lengthens it.
 
-**Removing the docks.**  A refuel is never followed by another (refuelling
-needs ``e <= threshold * capacity`` and leaves ``capacity - undock``), and
-an optimal route never ends with one (dropping it keeps the route valid), so
-every dock occurrence sits between two other nodes ``p`` and ``q``; removing
-it shortens the walk by its detour ``d*(p, dock) + d*(dock, q) - d*(p, q) >=
-delta``, the least such detour over every ``p`` the AUV may refuel from
-(its start, its goals' waypoints, the TC) and every ``q`` (its goals'
-waypoints, the TC).
+**Removing the docks.**  The routes covered are cpfleet's: a refuel comes
+after a goal visit, a send or the start, possibly after one pure navigation
+to the waypoint ``w`` it starts from, and is followed by a visit or a send
+(refuelling needs ``e <= threshold * capacity`` and leaves ``capacity -
+undock``; an optimal route never ends with a refuel, dropping it keeps the
+route valid).  So every dock occurrence, with its navigation, sits between two
+other nodes ``p`` and ``q``; removing both shortens the walk by at least
+``min_w d*(p, w) + d*(w, k(w)) + d*(k(w), q) - d*(p, q) >= delta``, the least
+such detour over every ``p`` the AUV may come from (its start, its goals'
+waypoints, the TC), every ``q`` (its goals' waypoints, the TC) and every
+waypoint ``w`` a refuel may start from.  (A domain plan that refuels twice
+between two visits, hopping from dock to dock, is not covered.)
 
 **Runs at the TC.**  After the docks are removed, call a *run* a maximal
 sequence of TC occurrences with no goal visit in between; merging each run
@@ -114,7 +118,7 @@ is lowered by one millisecond per action the route may hold.
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -192,17 +196,20 @@ class WalkBound:
 class RefuelTerms:
     """Refuels placed on the relaxed walk's legs, tied to the battery.
 
-    A refuel from waypoint ``p`` sails to its dock ``k(p)`` (``close_to``), so
-    on a leg ``p -> q`` of the walk it costs the detour
-    ``d*(p, k) + d*(k, q) - d*(p, q)``; between two sends of one run at the TC
-    it costs ``2 d*(tc, k(tc))``.  With ``R`` refuels and ``L`` metres in all
+    A refuel from waypoint ``w`` sails to its dock ``k(w)`` (``close_to``), and
+    the AUV may first navigate from the walk's node ``p`` to any ``w`` (a pure
+    navigation), so on a leg ``p -> q`` of the walk it costs at least the detour
+    ``min_w d*(p, w) + d*(w, k(w)) + d*(k(w), q) - d*(p, q)`` (``w = p``: the
+    refuel from ``p`` itself); between two sends of one run at the TC the same
+    with ``p = q = tc``.  With ``R`` refuels and ``L`` metres in all
     (detours included) the battery balance of the module docstring reads
     ``after * R >= rate * L + rest``.
 
     Attributes
     ----------
-    docks
-        Waypoint index ``p`` to the dock indices a refuel from ``p`` may use.
+    stops
+        ``(w, k(w))`` waypoint indices: every waypoint a refuel may start from
+        and its dock.
     after
         Most energy a refuel leaves (``capacity - undock``).
     rate
@@ -215,7 +222,7 @@ class RefuelTerms:
         ``(t_recharge + t_undock) / sigma``.
     """
 
-    docks: Mapping[int, Collection[int]]
+    stops: tuple[tuple[int, int], ...]
     after: Fraction
     rate: Fraction
     rest: Fraction
@@ -275,6 +282,7 @@ def walk_bound(
     if nonempty and len(nodes) < k:
         return None
     labels = [*starts, *nodes, *([tc] * (runs + extra_runs) if tc is not None else [])]
+    detour_cm = _detour_table(refuel, closure, labels)
     kinds = ["s"] * k + ["g"] * len(nodes) + ["t"] * runs + ["o"] * extra_runs
     model = cp_model.CpModel()
     arcs: list[tuple[int, int, cp_model.LiteralT]] = []
@@ -313,7 +321,7 @@ def walk_bound(
                 length.append((c, lit))
             if refuel is None or kj == "s":
                 continue  # no refuel ends a walk (dropping it keeps the route valid)
-            detour = _detour_cm(refuel, closure, labels[i], labels[j])
+            detour = detour_cm(labels[i], labels[j])
             if detour is None:
                 continue
             y = model.new_bool_var(f"refuel_{i}_{j}")
@@ -323,7 +331,7 @@ def walk_bound(
                 detours.append((detour, y))
     model.add_circuit(arcs)
     if refuel is not None and tc is not None and tc_present:
-        loop = _detour_cm(refuel, closure, tc, tc)
+        loop = detour_cm(tc, tc)
         if loop is not None:
             inside = model.new_int_var(0, len(tc_present), "refuels_inside_runs")
             model.add(inside <= cp_model.LinearExpr.sum(tc_present))
@@ -364,15 +372,53 @@ def walk_bound(
     return WalkBound(Fraction(bound, _CM), False, dtime)
 
 
-def _detour_cm(refuel: RefuelTerms, closure: np.ndarray, p: int, q: int) -> int | None:
-    """Least refuel detour from ``p`` on a leg into ``q``, centimetres rounded down."""
-    best = math.inf
-    for dock in refuel.docks.get(p, ()):
-        best = min(best, float(closure[p, dock] + closure[dock, q] - closure[p, q]))
-    if not math.isfinite(best):
-        return None
-    # less one centimetre for the floating-point sums
-    return max(0, math.floor(max(0.0, best) * _CM) - 1)
+def refuel_detours(
+    stops: Sequence[tuple[int, int]], closure: np.ndarray, froms: Sequence[int], tos: Sequence[int]
+) -> np.ndarray:
+    """Least refuel detours (metres) on the legs ``froms[i] -> tos[j]``.
+
+    ``D[i, j] = min_w d*(p, w) + d*(w, k(w)) + d*(k(w), q) - d*(p, q)`` over the
+    ``stops`` ``(w, k(w))``: sail to ``w`` (or stay, ``w = p``), refuel there,
+    go on from the dock.  ``inf`` where no stop is reachable.
+    """
+    out = np.full((len(froms), len(tos)), np.inf)
+    if not stops or not froms or not tos:
+        return out
+    ws = np.array([w for w, _ in stops], dtype=np.intp)
+    ks = np.array([k for _, k in stops], dtype=np.intp)
+    p = np.asarray(froms, dtype=np.intp)
+    q = np.asarray(tos, dtype=np.intp)
+    into = closure[np.ix_(p, ws)] + closure[ws, ks][None, :]  # p -> w -> k(w)
+    onward = closure[np.ix_(ks, q)]  # k(w) -> q
+    for i in range(len(p)):
+        out[i] = np.min(into[i][:, None] + onward, axis=0)
+    with np.errstate(invalid="ignore"):
+        out = out - closure[np.ix_(p, q)]
+    out[np.isnan(out)] = np.inf
+    clipped: np.ndarray = np.maximum(out, 0.0)
+    return clipped
+
+
+def _detour_table(
+    refuel: RefuelTerms | None, closure: np.ndarray, labels: Sequence[int]
+) -> Callable[[int, int], int | None]:
+    """``(p, q) -> `` least refuel detour in centimetres rounded down (``None``: none)."""
+    points = sorted(set(labels))
+    where = {w: i for i, w in enumerate(points)}
+    table = (
+        refuel_detours(refuel.stops, closure, points, points)
+        if refuel is not None
+        else np.full((len(points), len(points)), np.inf)
+    )
+
+    def detour(p: int, q: int) -> int | None:
+        best = float(table[where[p], where[q]])
+        if not math.isfinite(best):
+            return None
+        # less one centimetre for the floating-point sums
+        return max(0, math.floor(best * _CM) - 1)
+
+    return detour
 
 
 @dataclass(frozen=True)
@@ -418,26 +464,32 @@ class _Pool:
     groups: tuple[int, ...]
 
 
+def refuel_stops(
+    instance: PlanningInstance, auvs: Collection[str], index: Mapping[str, int]
+) -> tuple[tuple[int, int], ...]:
+    """``(w, k(w))`` waypoint indices: every waypoint any of ``auvs`` may refuel from."""
+    found: set[tuple[int, int]] = set()
+    for a in auvs:
+        for w in instance.mission.waypoint_names:
+            dock = instance.refuel_dock(a, w)
+            if dock is not None:
+                found.add((index[w], index[dock]))
+    return tuple(sorted(found))
+
+
 def _refuel_detour(
-    instance: PlanningInstance,
-    auvs: Collection[str],
+    stops: Sequence[tuple[int, int]],
     froms: Collection[str],
     tos: Collection[str],
     index: Mapping[str, int],
     closure: np.ndarray,
 ) -> tuple[bool, Fraction]:
-    """Whether any of ``auvs`` may refuel from ``froms``, and the least detour (metres)."""
-    best = math.inf
-    for a in auvs:
-        for p in froms:
-            dock = instance.refuel_dock(a, p)
-            if dock is None:
-                continue
-            ip, idk = index[p], index[dock]
-            for q in tos:
-                iq = index[q]
-                detour = closure[ip, idk] + closure[idk, iq] - closure[ip, iq]
-                best = min(best, max(0.0, float(detour)))
+    """Whether any refuel is possible, and the least detour (metres) on a leg
+    ``froms -> tos`` (a pure navigation to the refuel's start included)."""
+    if not stops:
+        return False, Fraction(0)
+    table = refuel_detours(stops, closure, [index[p] for p in froms], [index[q] for q in tos])
+    best = float(table.min()) if table.size else math.inf
     if not math.isfinite(best):
         return False, Fraction(0)
     # rounded down to the centimetre, less one for the floating-point sums
@@ -537,17 +589,12 @@ def _pool_bound(
                 Fraction(0),
                 min(to_fraction(c.navigation_reserve), instance.energy_after_refuel(v.name)) - most,
             )
-    can_refuel, delta = _refuel_detour(instance, pool.auvs, froms, tos, index, closure)
+    stops = refuel_stops(instance, pool.auvs, index)
+    can_refuel, delta = _refuel_detour(stops, froms, tos, index, closure)
     terms: RefuelTerms | None = None
     if refuel_legs and can_refuel and after > 0:
-        docks: dict[int, set[int]] = {}
-        for p in froms:
-            for a in pool.auvs:
-                dock = instance.refuel_dock(a, p)
-                if dock is not None:
-                    docks.setdefault(index[p], set()).add(index[dock])
         terms = RefuelTerms(
-            docks=docks,
+            stops=stops,
             after=after,
             rate=rate,
             rest=work_energy + final - e0,
