@@ -112,7 +112,10 @@ class PaperConfig:
     use_val
         Check every plan with VAL too.
     deterministic
-        Deterministic CP-SAT search (slower; for tests).
+        Budgets counted in deterministic work, as :func:`cpfleet.solve` does by
+        default: two runs on an idle machine give the same plans (``False``:
+        wall-clock budgets, which may give shorter plans on a fast machine
+        and do not reproduce).
     """
 
     problems: tuple[str, ...] = ALL_PROBLEMS
@@ -128,7 +131,7 @@ class PaperConfig:
     sweep_robots: tuple[int, ...] = FULL_AXIS
     sweep_time_limit: float | None = 10.0
     use_val: bool = True
-    deterministic: bool = False
+    deterministic: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.time_limit) and self.time_limit > 0):

@@ -326,7 +326,7 @@ def run_cpfleet(
     time_limit: float = 10.0,
     seed: int = 0,
     workers: int = 1,
-    deterministic: bool = False,
+    deterministic: bool = True,
     domain: str | Path | None = None,
     problem: str | Path | None = None,
     use_val: bool = True,

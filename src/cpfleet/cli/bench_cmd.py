@@ -7,6 +7,7 @@
                         [--robots N ...] [--regions A..B] [--sweep-robots A..B]
                         [--sweep-time-limit S] [--scheduler ADDRESS] [--threads]
                         [--current U,V ...] [--seed N] [--no-val] [--no-plots]
+                        [--[no-]deterministic]
     cpfleet bench peers [--quick] [--out DIR] [--time-limit S] [--workers W]
                         [--missions PRESET:AUVS ...] [--peers kairos,lpg]
                         [--published-domain PATH] [--first-plan] [--kairos-epsilon E]
@@ -154,6 +155,13 @@ def register(subparsers: Any) -> None:
         metavar="LIST",
         help="experiments to run: table2,table3,fig5_6,fig8,fig4 (default all)",
     )
+    paper.add_argument(
+        "--deterministic",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="budgets in deterministic work, so that runs reproduce (default); "
+        "--no-deterministic: in seconds, plans may differ between runs",
+    )
     paper.add_argument("--problems", nargs="+", default=None, metavar="PRESET")
     paper.add_argument(
         "--robots",
@@ -275,6 +283,7 @@ def run_paper_cmd(args: argparse.Namespace) -> int:
         "workers": args.workers,
         "seed": args.seed,
         "use_val": not args.no_val,
+        "deterministic": args.deterministic,
     }
     if args.time_limit is not None:
         changes["time_limit"] = args.time_limit
