@@ -27,10 +27,12 @@ from cpfleet.mission import AUV, Goal, GoalKind, Mission, ObservationPoint, Wayp
 from cpfleet.pddl.problem_reader import parse_problem, read_problem
 from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.plan.timed_plan import TimedPlan, parse_plan, read_plan
+from cpfleet.planning.instance import StepKind
 from cpfleet.resources import domain_path
 from cpfleet.scenarios import load_preset
-from cpfleet.simulator import SeaCurrent, simulate
+from cpfleet.simulator import SeaCurrent, execute, simulate
 from cpfleet.simulator.kinematics import ground_speeds
+from cpfleet.simulator.montecarlo import ForecastPlanner
 from cpfleet.val import val_check_plan
 
 DATA = Path(__file__).parent / "data" / "currents"
@@ -387,3 +389,36 @@ def test_readme_planning_for_currents_snippet_runs() -> None:
     snippet = re.search(r"```python\n(.*?)```", body, re.S)
     assert snippet is not None
     exec(compile(snippet.group(1), "README.md", "exec"), {})
+
+
+def test_a_strong_current_is_planned_with_pure_navigations_and_executes_as_planned(
+    reference_dir: Path, validate_binary: Path
+) -> None:
+    # at 0.25 m/s head legs cost about five times their length: an AUV above
+    # the refuel bound may be unable to reach the next visit, so the routes
+    # burn the surplus with one navigation before a refuel
+    m = load_preset("problem_1", 3)
+    current = (0.25, 0.1)
+    result = solve(m, time_limit=30, seed=0, workers=1, current=current, stages=())
+    assert result.plan is not None and result.plan_valid is True
+    assert result.schedule is not None and result.schedule.count(StepKind.NAVIGATE) >= 1
+    _valid(current_aware_mission(m, current), result.plan, reference_dir)
+    run = simulate(m, result.plan, current=SeaCurrent(*current))
+    assert not run.goals_lost
+    assert abs(run.executed_makespan - float(result.makespan)) <= 0.01 * float(result.makespan)
+    assert min(run.min_energy_margin.values()) >= 0.0
+
+
+def test_replanning_for_the_forecast_expects_what_the_forecast_drains() -> None:
+    # a current-aware plan in its own current: nothing departs from the forecast
+    m = load_preset("demo")
+    current = (0.15, 0.1)
+    result = solve(m, time_limit=4, seed=0, workers=1, current=current)
+    assert result.plan is not None
+    planner = ForecastPlanner("heuristic", current)
+    run = execute(m, result.plan, current=current, forecast=current, planner=planner)
+    assert run.replans == ()
+    assert run.simulation.executed_makespan == pytest.approx(float(result.makespan), abs=1e-6)
+    # judged against still water, every head leg drains "too much" and triggers replans
+    naive = execute(m, result.plan, current=current, planner=planner)
+    assert any(r.cause == "consumption" for r in naive.replans)

@@ -52,7 +52,8 @@ drawn as specified; a fault may be random, ``p=PROB:SPEC``, and a battery
 fault may name the vehicle ``*`` (any AUV) and an onset window ``@T0..T1``.
 ``--seed`` is then the Monte Carlo seed (default 0); ``--replan-forecast``
 makes the replans plan for the forecast current, as a current-aware plan is
-made.  A progress bar goes to standard error; the summary (success rate,
+made, and the dispatcher expects each move to drain what it drains in the
+forecast.  A progress bar goes to standard error; the summary (success rate,
 goals lost per run, executed makespan mean, 95th percentile and worst,
 replans per run) to standard output; the JSON report holds it with every
 run; ``--plot-out`` is then a ``.png``, ``.pdf`` or ``.svg`` file with the
@@ -200,7 +201,8 @@ def register(subparsers: Any) -> None:
     mc.add_argument(
         "--replan-forecast",
         action="store_true",
-        help="replans plan for the forecast --current (as a current-aware plan is made)",
+        help="replans plan for the forecast --current (as a current-aware plan is made), "
+        "and only departures from the forecast trigger them",
     )
     mc.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler")
     mc.add_argument("--workers", type=int, default=None, metavar="W", help="local Dask workers")

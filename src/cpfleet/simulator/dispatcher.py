@@ -201,6 +201,13 @@ class Dispatcher:
     planner
         The planner for replans (default:
         :func:`~cpfleet.simulator.replanning.default_planner`).
+    expected
+        The mission whose distances the dispatcher expects each move to
+        drain, and the domain conditions it checks (default ``mission``): the
+        current-aware mission of the forecast
+        (:func:`~cpfleet.currents.current_aware_mission`) when the plan and the
+        replans are made for it, so that only departures from the forecast
+        count as deviations.  The world moves in ``mission``'s geometry either way.
 
     Raises
     ------
@@ -219,8 +226,10 @@ class Dispatcher:
         replan: bool = True,
         policy: ReplanPolicy | None = None,
         planner: Planner | None = None,
+        expected: Mission | None = None,
     ) -> None:
         self.mission = mission
+        self.expected = mission if expected is None else expected
         self.plan = plan
         self.config = config if config is not None else SimulationConfig()
         self.disturbances = disturbances if disturbances is not None else Disturbances()
@@ -425,7 +434,7 @@ class Dispatcher:
             return level
         if g.kind is ActionKind.REFUEL:
             return float(self.mission.auv(g.auv).energy_capacity)
-        return level - g.energy_drain(self.mission, self._model[g.auv])
+        return level - g.energy_drain(self.expected, self._model[g.auv])
 
     # -- the dispatch loop ----------------------------------------------------------
 
@@ -552,7 +561,7 @@ class Dispatcher:
         if k in (ActionKind.SEND_IMAGE, ActionKind.SEND_SAMPLE) and g.waypoint in w.channel:
             return _Verdict.WAIT, None
         # conditions of the domain's model: reported, and a replan cause when unsafe
-        m = self.mission
+        m = self.expected
         model = self._model[v.name]
         need = g.min_energy(m, model)
         if v.energy < need - 1e-9:
@@ -594,7 +603,7 @@ class Dispatcher:
         if g.auv is None or not g.kind.is_motion:
             return False
         v = self.world.vehicles[g.auv]
-        return v.energy < g.distance(self.mission) * self._check_rate(g.auv)
+        return v.energy < g.distance(self.expected) * self._check_rate(g.auv)
 
     def _on_completion(self, c: Completion) -> None:
         e = self._entries[c.key]
@@ -614,7 +623,7 @@ class Dispatcher:
                 self._trigger = self._trigger or (cause, f"{e.action.signature}: {c.reason}")
             return
         if g.kind in (ActionKind.NAVIGATE, ActionKind.EXPLORE) and e.energy_at_start is not None:
-            nominal = g.distance(self.mission) * self.mission.auv(g.auv).consumption_rate
+            nominal = g.distance(self.expected) * self.mission.auv(g.auv).consumption_rate
             if nominal > 0:
                 ratio = (e.energy_at_start - v.energy) / nominal
                 self._ratios[g.auv].append(ratio)
@@ -837,7 +846,7 @@ class Dispatcher:
                     energy = float(auv.energy_capacity)
                 else:
                     energy -= g.energy_drain(
-                        m, self._model[name]
+                        self.expected, self._model[name]
                     ) * self.disturbances.drain_factor_at(name, w.time)
                 if g.kind is ActionKind.SEND_IMAGE:
                     image = 0

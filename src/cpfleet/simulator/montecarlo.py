@@ -47,7 +47,9 @@ With ``replan=True`` the dispatcher replans as in
 faster ``"heuristic"``).  Those plan the remaining mission for still water
 (the dispatcher's consumption adaptation budgets the energy per metre it has
 observed); with ``replan_forecast`` they plan it for the forecast current
-(:class:`ForecastPlanner`), as a current-aware first plan is made.
+(:class:`ForecastPlanner`), as a current-aware first plan is made, and the
+dispatcher expects each move to drain what it drains in the forecast, so
+that only a run's departure from the forecast triggers a replan.
 
 What a run reports
 ------------------
@@ -578,6 +580,7 @@ class _Setup:
     config: SimulationConfig
     policy: ReplanPolicy
     planner: Planner
+    forecast: tuple[float, float] | None = None
 
 
 #: Most grid nodes per axis of the spatial variation.
@@ -670,6 +673,7 @@ def _execute_run(spec: _RunSpec, mission: Mission, plan: TimedPlan, setup: _Setu
         config=setup.config,
         policy=replace(setup.policy, seed=spec.seed),
         planner=setup.planner,
+        forecast=setup.forecast,
     )
     sim = report.simulation
     margins = sim.min_energy_margin
@@ -957,6 +961,8 @@ def monte_carlo(
         config=config,
         policy=policy if policy is not None else ReplanPolicy(time_limit=float(time_limit)),
         planner=the_planner,
+        # replans for the forecast: the dispatcher expects what the forecast drains
+        forecast=(float(forecast.u), float(forecast.v)) if replan and replan_forecast else None,
     )
     draw = _CurrentDraw(forecast, sigma, spatial, scale, the_mission)
     specs = _draw_runs(seed, runs, draw, random_faults, auvs)

@@ -192,6 +192,7 @@ def execute(
     policy: ReplanPolicy | None = None,
     planner: Planner | None = None,
     replan_at: Iterable[float] = (),
+    forecast: CurrentLike | None = None,
 ) -> ExecutionReport:
     """Execute ``mission`` with the dispatcher, replanning when the world deviates.
 
@@ -216,6 +217,14 @@ def execute(
         The planner (default: :func:`cpfleet.solve` in GA mode).
     replan_at
         Times at which to replan on demand.
+    forecast
+        The current the plan and the replans are made for (``None``: still
+        water).  The dispatcher then expects each move to drain what it drains
+        in the forecast (the water distances of
+        :func:`~cpfleet.currents.current_aware_mission`), so that only the
+        departures of ``current`` from the forecast trigger replans and adapt
+        the consumption rate; the replanner must plan for the forecast too
+        (e.g. :class:`~cpfleet.simulator.montecarlo.ForecastPlanner`).
 
     Returns
     -------
@@ -244,6 +253,11 @@ def execute(
         if the_plan is None:
             raise CpfleetError(f"the planner found no plan for mission {the_mission.name!r}")
     dist = make_disturbances(current, faults, seed, perturbation)
+    expected = None
+    if forecast is not None:
+        from cpfleet.currents import current_aware_mission
+
+        expected = current_aware_mission(the_mission, forecast)
     dispatcher = Dispatcher(
         the_mission,
         the_plan,
@@ -252,6 +266,7 @@ def execute(
         replan=replan,
         policy=policy,
         planner=chosen,
+        expected=expected,
     )
     for t in replan_at:
         dispatcher.request_replan(float(t))
