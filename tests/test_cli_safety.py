@@ -415,3 +415,23 @@ def test_a_folder_nobody_may_write_is_refused_before_the_work(
     assert main(args) == 2
     line = _one_error_line(capsys.readouterr().err)
     assert "/proc" in line and "not writable" in line
+
+
+def test_ctrl_c_inside_an_extension_module_import_exits_130(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # a C extension's init turns the KeyboardInterrupt into "initialization failed"
+    import cpfleet.cli as cli
+
+    def interrupted_import(argv: object) -> int:
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)
+        except KeyboardInterrupt:
+            raise ImportError("initialization failed") from None
+        raise AssertionError("no SIGINT")
+
+    monkeypatch.setattr(cli, "_run", interrupted_import)
+    assert cli.main(["list"]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -156,6 +156,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cpfleet`` command; returns the exit status."""
     saved_streams = sys.stdout, sys.stderr
     saved_term = None
+    saved_int = None
+    interrupted = False
+
+    def on_interrupt(signum: int, frame: object) -> None:
+        nonlocal interrupted
+        interrupted = True
+        raise KeyboardInterrupt
+
     if sys.stdout is not None:
         sys.stdout = _QuietPipe(sys.stdout)
     if sys.stderr is not None:
@@ -163,6 +171,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if threading.current_thread() is threading.main_thread():
             saved_term = signal.signal(signal.SIGTERM, _terminate)
+            if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+                # Python's own behaviour, and a record of it: an extension
+                # module's import turns the KeyboardInterrupt into another error
+                saved_int = signal.signal(signal.SIGINT, on_interrupt)
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning
             try:
@@ -181,10 +193,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             except KeyboardInterrupt:
                 print("cpfleet: interrupted", file=sys.stderr)
                 return 130
-            except RuntimeError as exc:
-                # Ctrl-C while a class body is being set up (an import) reaches
-                # us wrapped: "Error calling __set_name__ ..."
-                if not isinstance(exc.__cause__, KeyboardInterrupt):
+            except (RuntimeError, ImportError) as exc:
+                # Ctrl-C during an import reaches us wrapped: "Error calling
+                # __set_name__ ..." while a class body is set up, "initialization
+                # failed" from an extension module
+                if not (interrupted or isinstance(exc.__cause__, KeyboardInterrupt)):
                     raise
                 print("cpfleet: interrupted", file=sys.stderr)
                 return 130
@@ -197,6 +210,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout, sys.stderr = saved_streams
         if saved_term is not None:
             signal.signal(signal.SIGTERM, saved_term)
+        if saved_int is not None:
+            signal.signal(signal.SIGINT, saved_int)
 
 
 if __name__ == "__main__":  # pragma: no cover
