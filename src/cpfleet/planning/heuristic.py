@@ -18,7 +18,11 @@ For every AUV and its assigned visit groups the heuristic
    ``d * rate + reserve + m``, a visit its ``energy_required + m``; a store
    must be sent exactly when full and before more data of its kind are taken.
    The store levels along a fixed order are forced (a send empties a full
-   store), so only the send positions are choices;
+   store), so only the send positions are choices.  A state too full to
+   refuel where it is may refuel after one *pure navigation* that burns the
+   surplus (to any waypoint ``w`` with ``d(p, w) * rate + reserve <= e`` and
+   ``e - d(p, w) * rate`` in ``w``'s refuel window; the fastest per dock), so
+   an AUV in the dead zone below is never stuck for want of a visit to burn on;
 3. makes sure some AUV **transmits** when the mission has a data goal: the
    AUV whose route grows least sends a full store once (groups are moved to
    an AUV first when no AUV would fill a store);
@@ -696,7 +700,29 @@ def _station_programme(
 
     ``resume = (k, layers)`` starts at gap ``k`` from ``layers[k]``, the
     layers of an order with the same first ``k`` visits.
+
+    A refuel after a pure navigation is first tried only by states that
+    cannot go on to the next visit; when no route is found that way, the
+    programme runs again from the start with it open to every state too full
+    to refuel (an earlier burn may be what avoids a later dead end).
     """
+    outcome = _programme(instance, vehicle, order, must_send, resume, burn_all=False)
+    if outcome.route is not None or outcome.failed < 0:
+        return outcome
+    wider = _programme(instance, vehicle, order, must_send, None, burn_all=True)
+    return wider if wider.route is not None else outcome
+
+
+def _programme(
+    instance: PlanningInstance,
+    vehicle: _Vehicle,
+    order: Sequence[VisitOption],
+    must_send: bool,
+    resume: tuple[int, list[list[_State]]] | None,
+    *,
+    burn_all: bool,
+) -> _Outcome:
+    """One run of :func:`_station_programme`'s dynamic programme."""
     windows = _windows(vehicle, order)
     if isinstance(windows, int):
         return _Outcome(None, windows, [])
@@ -754,9 +780,9 @@ def _station_programme(
             tc,
         )
 
-    def with_refuel(st: _State, pos: str) -> list[tuple[_State, str]]:
-        """The refuel from ``pos``, or when ``st`` is too full for it, the fastest
-        refuel per dock after one pure navigation that burns the surplus."""
+    def with_refuel(st: _State, pos: str, burn: bool) -> list[tuple[_State, str]]:
+        """The refuel from ``pos``, or when ``st`` is too full for it and ``burn``,
+        the fastest refuel per dock after one pure navigation that burns the surplus."""
         out = refuel(pos, st.energy)
         if out is not None:
             dock, e2, dt = out
@@ -775,7 +801,7 @@ def _station_programme(
             ]
         info = vehicle.refuel(pos)
         e = st.energy
-        if info is not None and e < info[2] - m:
+        if not burn or (info is not None and e < info[2] - m):
             return []  # too empty: a navigation would only drain more
         found: list[tuple[_State, str]] = []
         docks: set[str] = set()
@@ -808,6 +834,18 @@ def _station_programme(
         inspected_before[k] = positions[k] in entered
         entered.add(positions[k])
 
+    def stuck(e: float, pos: str, k: int) -> bool:
+        """Whether a state at ``pos`` in gap ``k`` cannot go on to the next visit
+        (burns only for those, so that routes that need none stay as they are)."""
+        if k == n or burn_all:
+            return True
+        nxt = order[k]
+        required = vehicle.visit(nxt)[0]
+        if pos == nxt.waypoint:
+            return (nxt.must_navigate_in and not inspected_before[k + 1]) or e < required + m
+        leg = vehicle.leg(pos, nxt.waypoint)
+        return leg is None or e < leg[1] + vehicle.reserve + m or e - leg[1] < required + m
+
     for k in range(first, n + 1):
         here = positions[k]
         expanded: list[tuple[_State, str]] = []
@@ -831,10 +869,10 @@ def _station_programme(
                 if sent is not None:
                     options.append(sent)
                     if k < n:
-                        options.extend(with_refuel(*sent))
+                        options.extend(with_refuel(*sent, stuck(sent[0].energy, sent[1], k)))
             if k < n or combos:
                 # at the end a refuel only serves a send that needs the energy
-                for r in with_refuel(s, here):
+                for r in with_refuel(s, here, stuck(s.energy, here, k)):
                     if k < n:
                         options.append(r)
                     for ci, cs in combos:
