@@ -26,8 +26,10 @@ from cpfleet.bench.peers import (
     run_peer_checked,
 )
 from cpfleet.bench.runs import CpfleetRun, problem_text
+from cpfleet.currents import current_aware_mission
 from cpfleet.exceptions import PlanFormatError
 from cpfleet.mission import Mission
+from cpfleet.pddl.problem_reader import read_problem
 from cpfleet.plan.timed_plan import TimedAction, TimedPlan
 from cpfleet.resources import domain_path
 
@@ -282,3 +284,36 @@ def test_a_peer_that_cannot_start_is_an_error_row(tmp_path: Path, tiny_mission: 
     assert cp["planner"] == "cpfleet"
     assert broken["planner"] == "broken" and broken["status"] == "error"
     assert broken["reason"] == "OSError: cannot start"
+
+
+def test_race_in_a_current_writes_current_aware_problems(
+    tmp_path: Path, tiny_mission: Mission
+) -> None:
+    current = (0.15, 0.1)
+    config = RaceConfig(time_limit=0.5, workers=1, current=current)
+    report = race(config, tmp_path, peers=[], missions=[tiny_mission])
+    rows = report.table.rows
+    assert [r["setting"] for r in rows] == ["alone", "ga+tp"]
+    assert all(r["solved"] for r in rows), [r["reason"] for r in rows]
+    # the problem the planners got carries the water distances, one way and the other
+    problem = read_problem(tmp_path / "problems" / "cpfleet" / "tiny_a1_alone.pddl")
+    aware = current_aware_mission(tiny_mission, current)
+    a, b = (
+        "wp0",
+        next(w for w in aware.waypoint_names if w != "wp0" and aware.has_distance("wp0", w)),
+    )
+    assert problem.distance(a, b) == pytest.approx(aware.distance(a, b), abs=1e-3)
+    assert problem.distance(a, b) != pytest.approx(tiny_mission.distance(a, b), abs=1e-3)
+    assert "current-aware for uniform current (0.15, 0.1) m/s" in report.markdown.read_text()
+
+
+def test_bench_peers_takes_one_current(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from cpfleet.cli import main
+
+    field = tmp_path / "field.csv"
+    field.write_text("x,y,u,v\n0,0,0.1,0\n", encoding="utf-8")
+    args = ["bench", "peers", "--out", str(tmp_path), "--current", "-0.1,0"]
+    assert main([*args, "--current-field", str(field)]) == 2
+    assert "give --current or --current-field, not both" in capsys.readouterr().err
+    assert main(["bench", "peers", "--out", str(tmp_path), "--current", "0.1"]) == 2
+    assert "expected a current U,V" in capsys.readouterr().err

@@ -27,6 +27,10 @@ facts from cpfleet's goal allocation), solves it with cpfleet (``joint``
 mode alone, ``ga`` mode for GA+TP) and runs every peer with the same budget
 on the same files.  Every plan, cpfleet's and the peers', is checked by
 cpfleet's checker and by VAL; a plan either rejects counts as unsolved.
+With a sea current (:attr:`RaceConfig.current`) every mission is first made
+current-aware (:func:`cpfleet.currents.current_aware_mission`): its problem
+files carry the direction-dependent water distances, so every planner plans
+for the same current.
 """
 
 from __future__ import annotations
@@ -654,6 +658,10 @@ class RaceConfig:
         Check plans with VAL too.
     kairos_epsilon
         Kairos's ``--epsilon`` (``None``: Kairos's default).
+    current
+        A sea current (``(u, v)`` in m/s or a
+        :class:`~cpfleet.currents.CurrentField`) every mission is made
+        current-aware for (``None``: still water).
     """
 
     missions: tuple[tuple[str, int], ...] = (
@@ -672,6 +680,7 @@ class RaceConfig:
     anytime: bool = True
     use_val: bool = True
     kairos_epsilon: float | None = None
+    current: object = None
 
     @classmethod
     def quick(cls, **changes: Any) -> RaceConfig:
@@ -1011,11 +1020,23 @@ def _peer_row(run: PeerRun, cpfleet_row: Row) -> Row:
 def _missions(
     config: RaceConfig, missions: Sequence[Mission] | None
 ) -> list[tuple[str, int, Mission]]:
+    from cpfleet.currents import current_aware_mission
     from cpfleet.scenarios import load_preset
 
     if missions is not None:
-        return [(m.name, len(m.auvs), m) for m in missions]
-    return [(name, robots, load_preset(name, robots)) for name, robots in config.missions]
+        found = [(m.name, len(m.auvs), m) for m in missions]
+    else:
+        found = [(name, robots, load_preset(name, robots)) for name, robots in config.missions]
+    if config.current is None:
+        return found
+    return [(n, r, current_aware_mission(m, config.current)) for n, r, m in found]
+
+
+def _current_text(current: object) -> str:
+    from cpfleet.currents import as_current_field
+
+    field = as_current_field(current)
+    return str(field) if field is not None else "still water"
 
 
 def _slug(setting: str) -> str:
@@ -1052,7 +1073,12 @@ def _race_markdown(
         "",
         f"Budget {config.time_limit:g} s per planner run, {config.workers} worker(s)/thread(s), "
         f"seed {config.seed}, peers {'anytime' if config.anytime else 'first plan'}; "
-        f"planners: {versions}. Total {seconds:.1f} s.",
+        f"planners: {versions}. Total {seconds:.1f} s."
+        + (
+            f" Missions made current-aware for {_current_text(config.current)}."
+            if config.current is not None
+            else ""
+        ),
         "",
         "Settings: *alone* = problems with `rexrov_can_act` everywhere (cpfleet in joint "
         "mode); *ga+tp* = problems carrying cpfleet's goal allocation as `rexrov_can_act` "

@@ -11,6 +11,7 @@
     cpfleet bench peers [--quick] [--out DIR] [--time-limit S] [--workers W]
                         [--missions PRESET:AUVS ...] [--peers kairos,lpg]
                         [--published-domain PATH] [--first-plan] [--kairos-epsilon E]
+                        [--current U,V | --current-field FILE]
                         [--seed N] [--no-val]
 
 ``paper`` writes, into ``DIR`` (default ``bench-results/paper``), a CSV and a
@@ -35,6 +36,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cpfleet.cli.simulate_cmd import allow_negative_pairs
 from cpfleet.exceptions import CpfleetInputError
 
 __all__ = [
@@ -251,7 +253,21 @@ def register(subparsers: Any) -> None:
         metavar="E",
         help="Kairos's --epsilon (default: Kairos's own)",
     )
+    peers.add_argument(
+        "--current",
+        default=None,
+        metavar="U,V",
+        help="a uniform sea current (m/s): every mission is made current-aware for it",
+    )
+    peers.add_argument(
+        "--current-field",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="a current field (CSV or JSON grid) instead of --current",
+    )
     peers.add_argument("--seed", type=int, default=0)
+    allow_negative_pairs(peers)
     peers.add_argument("--no-val", action="store_true", help="check plans with cpfleet only")
     peers.set_defaults(func=run_peers_cmd)
 
@@ -349,6 +365,14 @@ def run_peers_cmd(args: argparse.Namespace) -> int:
         "published_domain": args.published_domain,
         "kairos_epsilon": args.kairos_epsilon,
     }
+    if args.current is not None and args.current_field is not None:
+        raise CpfleetInputError("give --current or --current-field, not both")
+    if args.current is not None:
+        changes["current"] = parse_current(args.current)
+    if args.current_field is not None:
+        from cpfleet.currents import CurrentField
+
+        changes["current"] = CurrentField.from_file(args.current_field)
     if args.time_limit is not None:
         changes["time_limit"] = args.time_limit
     if args.missions is not None:
