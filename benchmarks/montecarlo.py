@@ -9,7 +9,9 @@ without the cluster's start.
 ``solve(..., energy_margin=F, current=FORECAST)`` for every ``F`` of ``--margins``
 (default 0, 5, 10, 20 %), ``--runs`` runs at the forecast ``(0.15, 0.1)`` m/s with
 ``sigma = 0.05`` m/s per component, without and with replanning (``--replanner``, default
-cpfleet's solve with ``--replan-time-limit`` s per replan).  Every plan is checked by
+cpfleet's solve with ``--replan-time-limit`` s per replan; with ``--replan-forecast`` the
+replans plan for the forecast current, with the plan's margin, and the dispatcher expects
+what each move drains in the forecast).  Every plan is checked by
 cpfleet's checker and VAL against the problem it was planned for (the current-aware one).
 Prints the table and writes ``margin.md``, ``margin.csv``, ``margin.json`` and
 ``margin.png`` into ``--out`` (default ``benchmarks/results/montecarlo``).  Needs
@@ -20,7 +22,7 @@ Usage::
 
     python benchmarks/montecarlo.py speed [--runs 100] [--workers 2]
     python benchmarks/montecarlo.py margin [--runs 100] [--problems 1 2 3]
-        [--margins 0 0.05 0.1 0.2] [--no-replan] [--replanner solve|heuristic]
+        [--margins 0 0.05 0.1 0.2] [--no-replan] [--replanner solve|heuristic] [--replan-forecast]
         [--replan-time-limit 2] [--solve-time-limit 10] [--workers 2] [--out DIR]
     python benchmarks/montecarlo.py replot [--out DIR]   # margin.png from margin.csv
 """
@@ -284,7 +286,12 @@ def margin(args: argparse.Namespace) -> None:
     rows: list[dict[str, Any]] = []
     results: list[dict[str, Any]] = []
     replanner = (
-        f"replans by {args.replanner} ({args.replan_time_limit:g} s each)"
+        f"replans by {args.replanner} ({args.replan_time_limit:g} s each"
+        + (
+            ", for the forecast, the dispatcher expecting what it drains)"
+            if args.replan_forecast
+            else ", for still water)"
+        )
         if not args.no_replan
         else "no replanning column"
     )
@@ -316,6 +323,8 @@ def margin(args: argparse.Namespace) -> None:
                         current_sigma=SIGMA,
                         replan=replan,
                         planner=args.replanner,
+                        replan_forecast=args.replan_forecast,
+                        replan_margin=f if args.replan_forecast else 0.0,
                         time_limit=args.replan_time_limit,
                         seed=0,
                         scheduler=client,
@@ -391,6 +400,11 @@ def main() -> None:
     parser.add_argument("--margins", type=float, nargs="+", default=[0.0, 0.05, 0.1, 0.2])
     parser.add_argument("--no-replan", action="store_true")
     parser.add_argument("--replanner", choices=("solve", "heuristic"), default="solve")
+    parser.add_argument(
+        "--replan-forecast",
+        action="store_true",
+        help="replans plan for the forecast current (the margin with solve)",
+    )
     parser.add_argument("--replan-time-limit", type=float, default=2.0)
     parser.add_argument("--solve-time-limit", type=float, default=10.0)
     parser.add_argument("--out", default=str(RESULTS))
