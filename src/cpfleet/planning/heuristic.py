@@ -695,6 +695,7 @@ def _station_programme(
     order: Sequence[VisitOption],
     must_send: bool,
     resume: tuple[int, list[list[_State]]] | None = None,
+    fallback: bool = True,
 ) -> _Outcome:
     """The dynamic programme of :func:`_insert_stations`, with its failure point.
 
@@ -702,15 +703,17 @@ def _station_programme(
     layers of an order with the same first ``k`` visits.
 
     A refuel after a pure navigation is first tried only by states that
-    cannot go on to the next visit; when no route is found that way, the
-    programme runs again from the start with it open to every state too full
-    to refuel (an earlier burn may be what avoids a later dead end).
+    cannot go on to the next visit; when no route is found that way and
+    ``fallback`` holds, the programme runs again from the start with it open
+    to every state too full to refuel (an earlier burn may be what avoids a
+    later dead end).  A route found so comes without layers (nothing resumes
+    from it, so resuming never changes a result).
     """
     outcome = _programme(instance, vehicle, order, must_send, resume, burn_all=False)
-    if outcome.route is not None or outcome.failed < 0:
+    if outcome.route is not None or not fallback:
         return outcome
     wider = _programme(instance, vehicle, order, must_send, None, burn_all=True)
-    return wider if wider.route is not None else outcome
+    return _Outcome(wider.route, wider.failed, []) if wider.route is not None else outcome
 
 
 def _programme(
@@ -1474,11 +1477,17 @@ class RoutePlanner:
         The compiled mission.
     auv
         The AUV's name.
+    fallback
+        Whether an order no route fits without them is tried again with a
+        pure navigation open to every state too full to refuel (see
+        :func:`_station_programme`; the first try has them only where a
+        state cannot go on).
     """
 
-    def __init__(self, instance: PlanningInstance, auv: str) -> None:
+    def __init__(self, instance: PlanningInstance, auv: str, *, fallback: bool = True) -> None:
         self.instance = instance
         self.auv = auv
+        self.fallback = fallback
         self._vehicle = _Vehicle(instance, auv)
 
     @property
@@ -1534,7 +1543,9 @@ class RoutePlanner:
             and resume.groups[:shared] == tuple(groups[:shared])
         ):
             restart = (shared, resume._layers)
-        outcome = _station_programme(self.instance, self._vehicle, order, must_send, restart)
+        outcome = _station_programme(
+            self.instance, self._vehicle, order, must_send, restart, self.fallback
+        )
         steps, estimate = outcome.route if outcome.route is not None else (None, float("inf"))
         return StationPlan(
             tuple(groups), must_send, steps, estimate, outcome.failed, outcome.layers

@@ -58,9 +58,10 @@ Repair operators
     travel time plus the amount by which it lengthens the longest route's
     estimate.
 Stations
-    The changed routes' refuel and transmission steps are dropped and
-    re-planned by :meth:`RoutePlanner.stations` (restarting from the states of
-    the unchanged prefix of the order).  An order the programme cannot serve
+    The changed routes' refuel, transmission and pure navigation steps are
+    dropped and re-planned by :meth:`RoutePlanner.stations` (restarting from
+    the states of the unchanged prefix of the order; the wider search for pure
+    navigations only when the start schedule has one).  An order the programme cannot serve
     (energy, storage) is rejected.
 Evaluation
     The objective is the exact makespan of the exported plan: an integer
@@ -552,7 +553,10 @@ class _Chain:
         self.np_rng = np.random.default_rng(seed)
         self.names = [a.name for a in instance.auvs]
         self.clock = _Clock(instance)
-        self.planners = {a: RoutePlanner(instance, a) for a in self.names}
+        # the wide search for pure navigations only where the start needs them
+        # (elsewhere it lets the search wander into routes with detours)
+        wide = any(s.kind is StepKind.NAVIGATE for r in routes.values() for s in r)
+        self.planners = {a: RoutePlanner(instance, a, fallback=wide) for a in self.names}
         self.evaluations = 0
         self.cache: dict[tuple[str, tuple[int, ...], bool], tuple[tuple[Step, ...] | None, float]]
         self.cache = {}
