@@ -6,9 +6,12 @@ included), the part the time limit covers (from reading the inputs to the
 written plan: the report's ``solve_seconds``), and the overrun of that part
 over the limit.  The contract is ``solve_seconds <= T + max(0.1 T, 1 s)``.
 With ``--hog N`` it first starts N busy processes (killed at the end), the
-load of a shared machine.
+load of a shared machine.  ``--paper-cells`` runs three of the paper's cells
+at 30 s instead (problem_1 with 2 AUVs in ga mode, problem_3 with 3 in ga mode,
+problem_6 with 3 in joint mode) and prints each plan's makespan too, so that a
+run beside the hog can be compared with an idle one.
 
-    python benchmarks/time_limit.py [--hog 2] [--repeat 2]
+    python benchmarks/time_limit.py [--hog 2] [--repeat 2] [--paper-cells]
 """
 
 from __future__ import annotations
@@ -47,10 +50,19 @@ def _cases(folder: Path) -> list[tuple[str, list[str], float]]:
     ]
 
 
+def _paper_cells() -> list[tuple[str, list[str], float]]:
+    return [
+        ("problem_1, 2 AUVs, ga", ["problem_1", "--robots", "2", "--mode", "ga"], 30.0),
+        ("problem_3, 3 AUVs, ga", ["problem_3", "--robots", "3", "--mode", "ga"], 30.0),
+        ("problem_6, 3 AUVs, joint", ["problem_6", "--robots", "3", "--mode", "joint"], 30.0),
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hog", type=int, default=0, help="busy processes beside the runs")
     parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("--paper-cells", action="store_true", help="three paper cells at 30 s")
     args = parser.parse_args()
     print(describe())
     hogs = [multiprocessing.Process(target=_spin, daemon=True) for _ in range(args.hog)]
@@ -60,9 +72,13 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             folder = Path(tmp)
             print(f"busy processes beside the runs: {args.hog}")
-            print("| case | limit s | process s | solve_seconds | overrun s | allowed s | ok |")
-            print("|---|---|---|---|---|---|---|")
-            for name, mission, limit in _cases(folder):
+            print(
+                "| case | limit s | process s | solve_seconds | overrun s | allowed s | ok "
+                "| makespan s |"
+            )
+            print("|---|---|---|---|---|---|---|---|")
+            cases = _paper_cells() if args.paper_cells else _cases(folder)
+            for name, mission, limit in cases:
                 for _ in range(args.repeat):
                     report = folder / "r.json"
                     t0 = time.perf_counter()
@@ -73,12 +89,15 @@ def main() -> None:
                         check=False, capture_output=True,
                     )  # fmt: skip
                     process = time.perf_counter() - t0
-                    seconds = json.loads(report.read_text(encoding="utf-8"))["solve_seconds"]
+                    data = json.loads(report.read_text(encoding="utf-8"))
+                    seconds = data["solve_seconds"]
+                    makespan = data.get("makespan")
                     allowed = max(0.1 * limit, 1.0)
                     over = seconds - limit
                     print(
                         f"| {name} | {limit:.0f} | {process:.2f} | {seconds:.2f} | "
-                        f"{over:+.2f} | {allowed:.1f} | {'yes' if over <= allowed else 'NO'} |"
+                        f"{over:+.2f} | {allowed:.1f} | {'yes' if over <= allowed else 'NO'} | "
+                        f"{makespan if makespan is None else f'{makespan:.3f}'} |"
                     )
     finally:
         for h in hogs:
