@@ -18,11 +18,12 @@ For every AUV and its assigned visit groups the heuristic
    ``d * rate + reserve + m``, a visit its ``energy_required + m``; a store
    must be sent exactly when full and before more data of its kind are taken.
    The store levels along a fixed order are forced (a send empties a full
-   store), so only the send positions are choices.  A state too full to
-   refuel where it is may refuel after one *pure navigation* that burns the
-   surplus (to any waypoint ``w`` with ``d(p, w) * rate + reserve <= e`` and
-   ``e - d(p, w) * rate`` in ``w``'s refuel window; the fastest per dock), so
-   an AUV in the dead zone below is never stuck for want of a visit to burn on;
+   store), so only the send positions are choices.  When no route fits the
+   order, a state too full to refuel where it is may refuel after one *pure
+   navigation* that burns the surplus (to any waypoint ``w`` with ``d(p, w) *
+   rate + reserve <= e`` and ``e - d(p, w) * rate`` in ``w``'s refuel window;
+   the fastest per dock), so an AUV in the dead zone below is not stuck for
+   want of a visit to burn on;
 3. makes sure some AUV **transmits** when the mission has a data goal: the
    AUV whose route grows least sends a full store once (groups are moved to
    an AUV first when no AUV would fill a store);
@@ -702,18 +703,22 @@ def _station_programme(
     ``resume = (k, layers)`` starts at gap ``k`` from ``layers[k]``, the
     layers of an order with the same first ``k`` visits.
 
-    A refuel after a pure navigation is first tried only by states that
-    cannot go on to the next visit; when no route is found that way and
-    ``fallback`` holds, the programme runs again from the start with it open
-    to every state too full to refuel (an earlier burn may be what avoids a
-    later dead end).  A route found so comes without layers (nothing resumes
-    from it, so resuming never changes a result).
+    Pure navigations come in only when no route fits without them, and then
+    in two widening tries from the start (when ``fallback`` holds): a refuel
+    after one for the states that cannot go on to the next visit, then for
+    every state too full to refuel (an earlier burn may be what avoids a later
+    dead end).  So an order with a route that needs none gets that route.
+    A route found so comes without layers (nothing resumes from it, so
+    resuming never changes a result).
     """
-    outcome = _programme(instance, vehicle, order, must_send, resume, burn_all=False)
+    outcome = _programme(instance, vehicle, order, must_send, resume, burns=0)
     if outcome.route is not None or not fallback:
         return outcome
-    wider = _programme(instance, vehicle, order, must_send, None, burn_all=True)
-    return _Outcome(wider.route, wider.failed, []) if wider.route is not None else outcome
+    for burns in (1, 2):
+        wider = _programme(instance, vehicle, order, must_send, None, burns=burns)
+        if wider.route is not None:
+            return _Outcome(wider.route, wider.failed, [])
+    return outcome
 
 
 def _programme(
@@ -723,9 +728,10 @@ def _programme(
     must_send: bool,
     resume: tuple[int, list[list[_State]]] | None,
     *,
-    burn_all: bool,
+    burns: int,
 ) -> _Outcome:
-    """One run of :func:`_station_programme`'s dynamic programme."""
+    """One run of :func:`_station_programme`'s dynamic programme (``burns``: 0 no
+    pure navigations, 1 for states that cannot go on, 2 for every state)."""
     windows = _windows(vehicle, order)
     if isinstance(windows, int):
         return _Outcome(None, windows, [])
@@ -838,9 +844,11 @@ def _programme(
         entered.add(positions[k])
 
     def stuck(e: float, pos: str, k: int) -> bool:
-        """Whether a state at ``pos`` in gap ``k`` cannot go on to the next visit
-        (burns only for those, so that routes that need none stay as they are)."""
-        if k == n or burn_all:
+        """Whether a state at ``pos`` in gap ``k`` may refuel after a pure navigation
+        (with ``burns == 1``: when it cannot go on to the next visit)."""
+        if burns == 0:
+            return False
+        if k == n or burns == 2:
             return True
         nxt = order[k]
         required = vehicle.visit(nxt)[0]
