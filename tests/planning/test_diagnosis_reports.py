@@ -210,3 +210,16 @@ def test_a_margin_that_closes_every_refuel_window_is_the_reason_given() -> None:
     assert result.reason is not None and "no refuel window" in result.reason
     # a smaller margin leaves a window
     assert not diagnose(compile_instance(mission, energy_margin=0.1)).infeasible
+
+
+def test_a_closed_refuel_window_is_named_even_when_it_proves_nothing() -> None:
+    # three batteries might cover the goals' least energy: not a proof, but the cause
+    mission = load_preset("problem_1", 3)
+    instance = compile_instance(mission, energy_model="safe", energy_margin=0.2)
+    diagnosis = diagnose(instance)
+    assert not diagnosis.infeasible
+    closed = [f for f in diagnosis.findings if "no refuel window" in f.message]
+    assert closed and not closed[0].definite
+    result = solve(mission, time_limit=2.0, workers=1, energy_margin=0.2, check=False)
+    assert result.plan is None and result.status is Status.UNKNOWN
+    assert result.reason is not None and "no refuel window" in result.reason

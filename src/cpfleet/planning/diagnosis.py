@@ -673,6 +673,15 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                     f"{float(available):.4g}",
                 )
             )
+        elif closed is not None:
+            # not a proof (the batteries may cover the goals), but the cause to name
+            findings.append(
+                Finding(
+                    "energy",
+                    f"the mission has {closed}, so no AUV can refuel",
+                    definite=False,
+                )
+            )
     return Diagnosis(tuple(findings))
 
 
@@ -696,7 +705,7 @@ def _closed_window(instance: PlanningInstance) -> str | None:
             high = instance.refuel_start_max_energy(a, w, dock)
             if low + m <= high - m:
                 return None
-            if least is None or low - high < least[0] - least[1]:
+            if least is None or (low - high, low) < (least[0] - least[1], least[0]):
                 least = (low, high, a)
     if least is None:
         return None
