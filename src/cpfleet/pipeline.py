@@ -33,9 +33,13 @@ the time limit and the mission alone:
    the plan with cpfleet's checker against the chosen domain and problem.
 
 The makespan and distance of the result are those of the exported plan.  The
-lower bound is valid for every plan of cpfleet's route model in which each AUV
-only does groups it is allowed (in ``ga`` mode: its allocation): the largest of
-CP-SAT's bound, the routing relaxation's and :func:`simple_lower_bound`.
+lower bound is valid for every plan in which each AUV only does groups it is
+allowed (in ``ga`` mode: its allocation) and every refuel follows a visit, a
+send, the start or one pure navigation: the largest of the routing
+relaxation's bound, :func:`simple_lower_bound` and, when pure navigations
+cannot help (:func:`~cpfleet.planning.diagnosis.navigation_gain` is ``None``;
+CP-SAT's model has none), CP-SAT's bound.  CP-SAT's optimality and
+infeasibility proofs count under the same condition only.
 """
 
 from __future__ import annotations
