@@ -422,3 +422,23 @@ def test_replanning_for_the_forecast_expects_what_the_forecast_drains() -> None:
     # judged against still water, every head leg drains "too much" and triggers replans
     naive = execute(m, result.plan, current=current, planner=planner)
     assert any(r.cause == "consumption" for r in naive.replans)
+
+
+def test_cli_single_run_replans_for_the_forecast(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    current = (0.15, 0.1)
+    result = solve("demo", time_limit=4, seed=0, workers=1, current=current)
+    assert result.plan is not None
+    plan = tmp_path / "plan.txt"
+    result.write_plan(plan)
+    base = ["simulate", "demo", str(plan), "--current", "0.15,0.1", "--replan"]
+    base += ["--replanner", "heuristic", "--time-limit", "1"]
+    aware, naive = tmp_path / "aware.json", tmp_path / "naive.json"
+    assert main([*base, "--replan-forecast", "--report-out", str(aware)]) == 0
+    assert json.loads(aware.read_text(encoding="utf-8"))["replans"] == 0
+    main([*base, "--report-out", str(naive)])
+    assert json.loads(naive.read_text(encoding="utf-8"))["replans"] > 0
+    capsys.readouterr()
+    assert main(["simulate", "demo", str(plan), "--replan-forecast"]) == 2
+    assert "--replan-forecast needs --replan" in capsys.readouterr().err

@@ -4,7 +4,8 @@
 
     cpfleet simulate MISSION PLAN [--robots R] [--domain D]
                      [--current U,V | --current-field FILE]
-                     [--seed S] [--fault SPEC ...] [--replan] [--time-limit S]
+                     [--seed S] [--fault SPEC ...] [--replan [--replan-forecast]]
+                     [--replanner solve|heuristic] [--time-limit S]
                      [--step H] [--report-out FILE.json] [--plot-out DIR]
                      [--plot-format png|svg|pdf] [--report-html FILE.html] [--quiet]
 
@@ -19,7 +20,10 @@ perturbation, ``--fault`` injects a fault (repeatable)::
     delay:PATTERN:FACTOR[:COUNT]     matching actions take FACTOR times longer
 
 With ``--replan`` the dispatcher replans the remaining goals when the
-execution deviates from the plan (``--time-limit`` seconds per replan).
+execution deviates from the plan (``--time-limit`` seconds per replan);
+``--replan-forecast`` makes the replans plan for ``--current`` (a
+current-aware plan's current) and the dispatcher expect what each move drains
+in it, so that only departures from it trigger replans.
 ``--domain`` checks the plan against a PDDL domain first and records the
 verdict.  The JSON report holds at least ``planned_makespan``,
 ``executed_makespan``, ``replans``, ``goals_achieved``, ``goals_lost`` and
@@ -289,9 +293,23 @@ def run(args: argparse.Namespace) -> int:
             raise CpfleetInputError("--report-html: not with --runs (it reports one execution)")
         return _run_monte_carlo(args)
     _monte_carlo_only(args)
+    if args.replan_forecast and not args.replan:
+        raise CpfleetInputError("--replan-forecast needs --replan", field="--replan-forecast")
     _check_files(args)
     mission, plan, current, field, valid, check_report = _inputs(args)
     faults = [parse_fault(spec) for spec in args.fault]
+    planner: Any = heuristic_planner if args.replanner == "heuristic" else None
+    forecast: tuple[float, float] | None = None
+    if args.replan_forecast:
+        if field is not None:
+            raise CpfleetInputError(
+                "--replan-forecast takes a uniform --current, not --current-field",
+                field="--replan-forecast",
+            )
+        from cpfleet.simulator.montecarlo import ForecastPlanner
+
+        forecast = (current.u, current.v)
+        planner = ForecastPlanner(args.replanner, forecast)
     report = execute(
         mission,
         plan,
@@ -301,7 +319,8 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         time_limit=args.time_limit,
         step=args.step,
-        planner=heuristic_planner if args.replanner == "heuristic" else None,
+        planner=planner,
+        forecast=forecast,
     )
     data = report.to_dict(events=True, actions=False)
     data["plan_file"] = args.plan
@@ -382,7 +401,6 @@ def _monte_carlo_only(args: argparse.Namespace) -> None:
             ("--scheduler", args.scheduler),
             ("--workers", args.workers),
             ("--threads", args.threads or None),
-            ("--replan-forecast", args.replan_forecast or None),
         )
         if value is not None
     ]
