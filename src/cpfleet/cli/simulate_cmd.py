@@ -276,7 +276,6 @@ def _check_files(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cpfleet simulate`` with parsed ``args``; returns the exit status."""
-    from cpfleet.files import write_text_atomic
     from cpfleet.simulator import (
         EventKind,
         execute,
@@ -328,13 +327,7 @@ def run(args: argparse.Namespace) -> int:
     data["current_field"] = None if field is None else str(args.current_field)
     data["faults"] = [str(f) for f in faults]
     data["seed"] = args.seed
-    if args.domain is not None:
-        data["domain"] = str(args.domain)
-        data["plan_valid"] = valid
-        if check_report:
-            data["check_report"] = check_report
-    if args.report_out is not None:
-        write_text_atomic(args.report_out, json.dumps(data, indent=2) + "\n")
+    _write_report(args, data, valid, check_report)
     written: list[Path] = []
     if args.plot_out is not None:
         import matplotlib
@@ -387,6 +380,21 @@ def _print_summary(data: dict[str, Any], report: Any, written: list[Path]) -> No
     for path in written:
         lines.append(f"wrote {path}")
     print("\n".join(lines))
+
+
+def _write_report(
+    args: argparse.Namespace, data: dict[str, Any], valid: bool | None, check_report: str | None
+) -> None:
+    """Add the ``--domain`` verdict to ``data`` and write it to ``--report-out``, if given."""
+    from cpfleet.files import write_text_atomic
+
+    if args.domain is not None:
+        data["domain"] = str(args.domain)
+        data["plan_valid"] = valid
+        if check_report:
+            data["check_report"] = check_report
+    if args.report_out is not None:
+        write_text_atomic(args.report_out, json.dumps(data, indent=2) + "\n")
 
 
 def _monte_carlo_only(args: argparse.Namespace) -> None:
@@ -497,15 +505,7 @@ def _run_monte_carlo(args: argparse.Namespace) -> int:
     )
     data = result.to_dict()
     data["plan_file"] = args.plan
-    if args.domain is not None:
-        data["domain"] = str(args.domain)
-        data["plan_valid"] = valid
-        if check_report:
-            data["check_report"] = check_report
-    if args.report_out is not None:
-        from cpfleet.files import write_text_atomic
-
-        write_text_atomic(args.report_out, json.dumps(data, indent=2) + "\n")
+    _write_report(args, data, valid, check_report)
     if args.plot_out is not None:
         import matplotlib
 

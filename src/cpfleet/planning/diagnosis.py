@@ -54,7 +54,6 @@ from typing import Any
 
 import numpy as np
 
-from cpfleet.geometry import shortest_path_lengths
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, VisitGroup
 from cpfleet.vocabulary import to_fraction
 
@@ -336,26 +335,6 @@ def burn_refuel(instance: PlanningInstance, auv: str) -> str | None:
     return None
 
 
-def _leg_matrix(instance: PlanningInstance) -> np.ndarray:
-    """Leg lengths between the mission's waypoints (``inf``: no leg), cached."""
-    memo = instance._memo
-    key = ("leg_matrix",)
-    cached = memo.get(key)
-    if isinstance(cached, np.ndarray):
-        return cached
-    mission = instance.mission
-    names = list(mission.waypoint_names)
-    n = len(names)
-    legs = np.full((n, n), np.inf)
-    for i, a in enumerate(names):
-        legs[i, i] = 0.0
-        for j, b in enumerate(names):
-            if i != j and mission.has_distance(a, b):
-                legs[i, j] = mission.distance(a, b)
-    memo[key] = legs
-    return legs
-
-
 def shortcut(instance: PlanningInstance) -> str | None:
     """A pair of waypoints a chain of legs joins better than a leg (``None``: none).
 
@@ -370,8 +349,8 @@ def shortcut(instance: PlanningInstance) -> str | None:
         assert cached is None or isinstance(cached, str)
         return cached
     names = list(instance.mission.waypoint_names)
-    legs = _leg_matrix(instance)
-    closure = shortest_path_lengths(legs)
+    legs = instance.leg_lengths
+    closure = instance.distance_closure
     reason: str | None = None
     shorter = np.argwhere(closure < legs - 1e-9)
     if len(shorter):
@@ -413,7 +392,7 @@ def navigation_gain(instance: PlanningInstance) -> str | None:
         return cached
     mission = instance.mission
     names = list(mission.waypoint_names)
-    legs = _leg_matrix(instance)
+    legs = instance.leg_lengths
     reason = shortcut(instance)
     for vehicle in instance.auvs if reason is None else ():
         a = vehicle.name

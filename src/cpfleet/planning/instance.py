@@ -83,7 +83,11 @@ from enum import StrEnum
 from fractions import Fraction
 from functools import cached_property
 
+import numpy as np
+from numpy.typing import NDArray
+
 from cpfleet.exceptions import CpfleetInputError
+from cpfleet.geometry import shortest_path_lengths
 from cpfleet.mission import AUV, Capability, Goal, GoalKind, Mission
 from cpfleet.vocabulary import TIME_DECIMALS, Action, to_fraction
 
@@ -359,6 +363,30 @@ class PlanningInstance:
         reserve) + F * C``.
         """
         return _action_floor(action, self.safe_reserve, self._vehicle_numbers[auv].held_back)
+
+    @cached_property
+    def leg_lengths(self) -> NDArray[np.float64]:
+        """Leg lengths between the mission's waypoints, in ``waypoint_names`` order.
+
+        ``inf`` where the mission has no leg, 0 on the diagonal; read-only.
+        """
+        mission = self.mission
+        names = list(mission.waypoint_names)
+        legs = np.full((len(names), len(names)), np.inf)
+        for i, a in enumerate(names):
+            legs[i, i] = 0.0
+            for j, b in enumerate(names):
+                if i != j and mission.has_distance(a, b):
+                    legs[i, j] = mission.distance(a, b)
+        legs.setflags(write=False)
+        return legs
+
+    @cached_property
+    def distance_closure(self) -> NDArray[np.float64]:
+        """The metric closure ``d*`` of :attr:`leg_lengths` (shortest paths); read-only."""
+        closure = shortest_path_lengths(self.leg_lengths)
+        closure.setflags(write=False)
+        return closure
 
     @cached_property
     def _memo(self) -> dict[tuple[object, ...], object]:

@@ -125,7 +125,6 @@ from fractions import Fraction
 import numpy as np
 from ortools.sat.python import cp_model
 
-from cpfleet.geometry import shortest_path_lengths
 from cpfleet.planning.instance import PlanningInstance
 from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.vocabulary import to_fraction
@@ -153,18 +152,9 @@ def least_sends(initial: int, units: int, capacity: int) -> int:
 
 
 def metric_closure(instance: PlanningInstance) -> tuple[dict[str, int], np.ndarray]:
-    """Shortest-path distances between every pair of waypoints (index, matrix)."""
-    mission = instance.mission
-    names = list(mission.waypoint_names)
-    index = {w: i for i, w in enumerate(names)}
-    n = len(names)
-    dist = np.full((n, n), np.inf)
-    for i, a in enumerate(names):
-        dist[i, i] = 0.0
-        for j, b in enumerate(names):
-            if i != j and mission.has_distance(a, b):
-                dist[i, j] = mission.distance(a, b)
-    return index, shortest_path_lengths(dist)
+    """Shortest-path distances between every pair of waypoints (index, read-only matrix)."""
+    index = {w: i for i, w in enumerate(instance.mission.waypoint_names)}
+    return index, instance.distance_closure
 
 
 @dataclass(frozen=True)
