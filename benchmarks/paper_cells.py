@@ -13,6 +13,8 @@ against the problem written from the mission for cpfleet's domain.
 
 or, with the other code base's figures from a table this script printed
 before (its first columns), ``--other-table benchmarks/results/optimiser/paper_cells_30s.md``.
+``--other-only`` solves with the other code base alone and prints such a
+table (the 300 s reference of an older main, say).
 
 It prints a markdown table (makespan, bound and gap of each code base, VAL's
 verdicts) and a summary: the new code's median and worst gap per mode, how
@@ -106,6 +108,23 @@ def _gap(res: dict[str, object]) -> float:
     return (makespan - bound) / makespan if makespan > 0 else 0.0
 
 
+def _reference(args: argparse.Namespace) -> None:
+    """Print the other code base's figures only, in the columns ``--other-table`` reads."""
+    print(f"| cell | {args.other_name} makespan | bound | gap | VAL | solve seconds |")
+    print("|---|---|---|---|---|---|")
+    for mode in args.modes:
+        for r in args.robots:
+            for p in args.problems:
+                cell = (f"problem_{p}", r, mode)
+                res = _solve(args.other, cell, args.time_limit, args.workers)
+                print(
+                    f"| {cell[0]} {r} AUV {mode} | {float(str(res['makespan'])):.0f} | "
+                    f"{float(str(res['bound'])):.0f} | {_gap(res):.1%} | {res['val']} | "
+                    f"{float(str(res['seconds'])):.1f} |",
+                    flush=True,
+                )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--other", type=Path, help="src folder of the other code base")
@@ -129,6 +148,12 @@ def main() -> None:
     parser.add_argument("--problems", type=int, nargs="+", default=[1, 2, 3, 4, 5, 6])
     parser.add_argument("--robots", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--modes", nargs="+", default=["ga", "joint"])
+    parser.add_argument(
+        "--other-only",
+        action="store_true",
+        help="solve with --other only (a reference table for --other-table later), "
+        "cells in the order of --modes, then --robots, then --problems",
+    )
     args = parser.parse_args()
     if (args.other is None) == (args.other_table is None):
         parser.error("give one of --other and --other-table")
@@ -139,6 +164,11 @@ def main() -> None:
         f"energy model of this tree: {args.energy_model}"
         + (f"; {args.other_name} from {args.other_table}" if args.other_table else "")
     )
+    if args.other_only:
+        if args.other is None:
+            parser.error("--other-only needs --other")
+        _reference(args)
+        return
     new_src = args.src
     print(
         f"| cell | {args.other_name} makespan | bound | gap | VAL | "

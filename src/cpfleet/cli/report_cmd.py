@@ -194,13 +194,13 @@ def _checked_headline(
     domain: Path | None,
 ) -> Headline:
     """The headline of ``plan`` with the checker's verdict under ``domain`` (default cpfleet's)."""
-    from cpfleet.cli.simulate_cmd import _check
+    from cpfleet.cli.verdict import plan_verdict
     from cpfleet.loading import problem_file
     from cpfleet.report import Headline
     from cpfleet.resources import domain_path
 
     checked_domain = domain if domain is not None else domain_path()
-    valid, check_report = _check(checked_domain, mission, plan, mission_spec)
+    valid, check_report = plan_verdict(checked_domain, mission, plan, mission_spec)
     user_problem = problem_file(mission_spec)
     checked = (
         f"problem file {user_problem}"

@@ -222,33 +222,6 @@ def _read_plan(spec: str) -> Any:
     return read_plan(spec)
 
 
-def _check(
-    domain: Path, mission: Any, plan: Any, spec: str | None
-) -> tuple[bool | None, str | None]:
-    """The checker's verdict on ``plan`` under ``domain`` (``None`` when unavailable).
-
-    For a ``.pddl`` MISSION ``spec`` the plan is checked against that file as
-    given, less only the objects cpfleet ignores and the facts about them
-    (:func:`~cpfleet.pddl.problem_reader.read_clean_problem`); otherwise
-    against the problem written from ``mission``.
-    """
-    try:
-        from cpfleet.checker import check_plan
-        from cpfleet.loading import problem_file
-        from cpfleet.pddl.problem_reader import read_clean_problem
-        from cpfleet.pddl.problem_writer import problem_to_pddl
-        from cpfleet.pipeline import domain_flavour
-    except ImportError:
-        return None, "the plan checker is not available"
-    user_problem = problem_file(spec)
-    if user_problem is not None:
-        problem = read_clean_problem(user_problem).text
-    else:
-        problem = problem_to_pddl(mission, flavour=domain_flavour(domain))
-    result = check_plan(domain, problem, plan)
-    return bool(result.valid), None if result.valid else result.report(5)
-
-
 def _check_files(args: argparse.Namespace) -> None:
     """Check the domain and every output location before simulating."""
     from cpfleet.cli.solve_cmd import check_domain_file
@@ -573,6 +546,7 @@ def _inputs(
 ) -> tuple[Any, Any, Any, Any, bool | None, str | None]:
     """The mission, the plan (not empty), the current and current field, and the
     check against ``--domain`` (``(None, None)`` without one)."""
+    from cpfleet.cli.verdict import plan_verdict
     from cpfleet.loading import load_mission
     from cpfleet.simulator import parse_current
 
@@ -585,5 +559,5 @@ def _inputs(
     valid: bool | None = None
     check_report: str | None = None
     if args.domain is not None:
-        valid, check_report = _check(args.domain, mission, plan, args.mission)
+        valid, check_report = plan_verdict(args.domain, mission, plan, args.mission)
     return mission, plan, current, field, valid, check_report

@@ -120,6 +120,28 @@ def _move_text(mission: Mission, leg: Leg) -> str:
     )
 
 
+def _points(
+    go: Any,
+    x: Any,
+    y: Any,
+    texts: Sequence[str],
+    marker: Mapping[str, Any],
+    name: str,
+    **extra: Any,
+) -> Any:
+    """Markers at ``(x, y)`` whose hover label is each point's text (HTML)."""
+    return go.Scatter(
+        x=x,
+        y=y,
+        mode="markers",
+        text=list(texts),
+        hovertemplate="%{text}<extra></extra>",
+        marker=dict(marker),
+        name=name,
+        **extra,
+    )
+
+
 def _places(fig: Any, go: Any, mission: Mission, allocation: Mapping[str, str]) -> None:
     """Regions, waypoints, observation points, docks, TC and starts."""
     colours = auv_colours(mission)
@@ -167,14 +189,13 @@ def _places(fig: Any, go: Any, mission: Mission, allocation: Mapping[str, str]) 
             )
         )
     fig.add_trace(
-        go.Scatter(
-            x=[w.x for w in mission.waypoints],
-            y=[w.y for w in mission.waypoints],
-            mode="markers",
-            marker={"size": 3, "color": "#c8c8c8"},
-            text=[w.name for w in mission.waypoints],
-            hovertemplate="%{text}<extra></extra>",
-            name="waypoints",
+        _points(
+            go,
+            [w.x for w in mission.waypoints],
+            [w.y for w in mission.waypoints],
+            [w.name for w in mission.waypoints],
+            {"size": 3, "color": "#c8c8c8"},
+            "waypoints",
             showlegend=False,
         )
     )
@@ -201,49 +222,46 @@ def _places(fig: Any, go: Any, mission: Mission, allocation: Mapping[str, str]) 
         colour = colours.get(key, UNALLOCATED_COLOUR)
         hollow = key == "no goal"
         fig.add_trace(
-            go.Scatter(
-                x=xs,
-                y=ys,
-                mode="markers",
-                text=texts,
-                hovertemplate="%{text}<extra></extra>",
-                marker={
+            _points(
+                go,
+                xs,
+                ys,
+                texts,
+                {
                     "size": 9,
                     "color": "white" if hollow else colour,
                     "line": {"color": colour if hollow else "white", "width": 1},
                 },
-                name=f"goals of {key}" if key in colours else key,
+                f"goals of {key}" if key in colours else key,
                 legendgroup=key,
             )
         )
     if mission.docks:
         fig.add_trace(
-            go.Scatter(
-                x=[mission.waypoint(d.waypoint).x for d in mission.docks],
-                y=[mission.waypoint(d.waypoint).y for d in mission.docks],
-                text=[f"<b>dock {d.waypoint}</b>" for d in mission.docks],
-                mode="markers",
-                marker={"symbol": "square", "size": 10, "color": DOCK_COLOUR},
-                hovertemplate="%{text}<extra></extra>",
-                name="refuelling points",
+            _points(
+                go,
+                [mission.waypoint(d.waypoint).x for d in mission.docks],
+                [mission.waypoint(d.waypoint).y for d in mission.docks],
+                [f"<b>dock {d.waypoint}</b>" for d in mission.docks],
+                {"symbol": "square", "size": 10, "color": DOCK_COLOUR},
+                "refuelling points",
             )
         )
     if mission.transmission_centre is not None:
         tc = mission.waypoint(mission.transmission_centre.waypoint)
         fig.add_trace(
-            go.Scatter(
-                x=[tc.x],
-                y=[tc.y],
-                mode="markers",
-                text=[f"<b>transmission centre</b> {tc.name}"],
-                marker={
+            _points(
+                go,
+                [tc.x],
+                [tc.y],
+                [f"<b>transmission centre</b> {tc.name}"],
+                {
                     "symbol": "star",
                     "size": 16,
                     "color": "#f2c12e",
                     "line": {"color": "#6b5500", "width": 1},
                 },
-                hovertemplate="%{text}<extra></extra>",
-                name="transmission centre",
+                "transmission centre",
             )
         )
 
@@ -290,16 +308,15 @@ def _routes(
             s for _ in moves for s in ("circle-open", "circle")
         ]
         fig.add_trace(
-            go.Scatter(
-                x=hx,
-                y=hy,
-                mode="markers",
-                text=texts,
-                hovertemplate="%{text}<extra></extra>",
-                marker={"size": sizes, "symbol": symbols, "color": colour},
+            _points(
+                go,
+                hx,
+                hy,
+                texts,
+                {"size": sizes, "symbol": symbols, "color": colour},
+                f"stops {name}",
                 legendgroup=name,
                 showlegend=False,
-                name=f"stops {name}",
                 hoverlabel={"bgcolor": "white", "bordercolor": colour},
             )
         )
@@ -320,23 +337,17 @@ def _rendezvous(fig: Any, go: Any, mission: Mission, legs: Sequence[Leg]) -> Non
     if not refuels:
         return
     fig.add_trace(
-        go.Scatter(
-            x=[mission.waypoint(r.waypoint).x for r in refuels],
-            y=[mission.waypoint(r.waypoint).y for r in refuels],
-            text=[
+        _points(
+            go,
+            [mission.waypoint(r.waypoint).x for r in refuels],
+            [mission.waypoint(r.waypoint).y for r in refuels],
+            [
                 f"<b>refuel rendezvous</b> at {r.waypoint}<br>{r.vehicle} with {r.partner}"
                 f"<br>{r.start:.1f}–{r.end:.1f} s{_energy(r.energy_after)}"
                 for r in refuels
             ],
-            mode="markers",
-            hovertemplate="%{text}<extra></extra>",
-            name="refuel rendezvous",
-            marker={
-                "symbol": "diamond-open",
-                "size": 16,
-                "color": DOCK_COLOUR,
-                "line": {"width": 2},
-            },
+            {"symbol": "diamond-open", "size": 16, "color": DOCK_COLOUR, "line": {"width": 2}},
+            "refuel rendezvous",
         )
     )
 
@@ -375,14 +386,13 @@ def _lost(fig: Any, go: Any, mission: Mission, execution: Execution) -> None:
         texts.append(f"<b>goal lost</b>: {goal}")
     if xs:
         fig.add_trace(
-            go.Scatter(
-                x=xs,
-                y=ys,
-                mode="markers",
-                text=texts,
-                hovertemplate="%{text}<extra></extra>",
-                marker={"symbol": "x", "size": 13, "color": LOST_COLOUR},
-                name="goals lost",
+            _points(
+                go,
+                xs,
+                ys,
+                texts,
+                {"symbol": "x", "size": 13, "color": LOST_COLOUR},
+                "goals lost",
             )
         )
 
