@@ -17,12 +17,13 @@ the time limit and the mission alone:
    (:mod:`cpfleet.solvers.ortools.relaxation`, a deterministic search), so
    that the next stage aims at it and the bound is known from here on;
 5. :func:`~cpfleet.planning.improve.improve_schedule`: adaptive large-
-   neighbourhood search over the routes for :func:`improve_iterations`
-   iterations (half the planned seconds), stopping early after
+   neighbourhood search over the routes for the work :func:`improve_work`
+   gives :data:`_IMPROVE_SHARE` of the planned seconds, stopping early after
    :data:`_IMPROVE_PATIENCE` iterations without a new best or at the lower
    bound; in ``joint`` mode first the search ``ga`` mode runs (within the goal
-   allocation, from the same start), then one across the AUVs, so that
-   ``joint`` mode keeps ``ga`` mode's improved plan;
+   allocation, from the same start), then one across the AUVs for
+   :data:`_JOINT_IMPROVE_SHARE` of the seconds, so that ``joint`` mode keeps
+   ``ga`` mode's improved plan;
 6. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
    mode) or over every AUV able to perform each group (``joint`` mode), with
    the best schedule so far as its complete hint: the bound, a proof of
@@ -366,13 +367,23 @@ def _prepare_check(
 _HEURISTIC_SHARE = 0.5
 
 #: Share of ``time_limit`` (less the finishing reserve) for the improvement
-#: stage; CP-SAT, which proves the bound and may improve further, has the rest.
-_IMPROVE_SHARE = 0.5
+#: stage's search within the allocation (the one ``ga`` mode runs); CP-SAT,
+#: which proves the bound and may improve further, has the rest.
+_IMPROVE_SHARE = 0.45
 
-#: Seconds one improvement iteration takes per visit group, an upper estimate
-#: (measured on a 2-core machine: 1.1 ms with 27 groups, 2.2 ms with 41,
-#: 2.8 ms with 51, 1.9 ms with 62 groups on 3 AUVs; ``benchmarks/improve.py``).
-_IMPROVE_SECONDS_PER_GROUP = 6e-5
+#: In ``joint`` mode, the share of the search across the AUVs that follows the
+#: one within the allocation; CP-SAT has what the two leave.
+_JOINT_IMPROVE_SHARE = 0.3
+
+#: Seconds one unit of the improvement stage's work takes
+#: (:attr:`~cpfleet.planning.improve.ImproveResult.work`), an upper estimate:
+#: measured on a 2-core machine up to 21 microseconds (problem_6 with 2 AUVs,
+#: whose routes need pure navigations), 11-14 on the other presets
+#: (``benchmarks/improve.py --calibrate``).
+_IMPROVE_SECONDS_PER_WORK = 2.5e-5
+
+#: Iterations of one improvement search at most (its work budget ends it first).
+_IMPROVE_MAX_ITERATIONS = 10**7
 
 #: The improvement stage stops after this many iterations without a new best
 #: (two and a half of its cooling cycles), or once it reaches the lower bound.
@@ -385,18 +396,19 @@ _IMPROVE_PATIENCE = 5000
 _DETERMINISTIC_TIME_PER_SECOND = 0.15
 
 
-def improve_iterations(instance: PlanningInstance, seconds: float) -> int:
-    r"""The improvement stage's work for ``seconds`` of its share.
+def improve_work(seconds: float) -> int:
+    r"""An improvement search's work budget for ``seconds`` of its share.
 
-    .. math:: I = \left\lfloor \frac{s}{c \cdot \max(1, |G|)} \right\rfloor
+    .. math:: W = \left\lfloor \frac{s}{c} \right\rfloor
 
-    with ``|G|`` the visit groups and ``c`` :data:`_IMPROVE_SECONDS_PER_GROUP`.
-    A count of iterations, not seconds, so that a run does the same work on
-    any machine and returns the same plan; ``c`` is set above what an idle
-    machine of the kind it was measured on needs, so the count is done before
-    the share's seconds run out.
+    with ``c`` :data:`_IMPROVE_SECONDS_PER_WORK`.  Work units (the states the
+    station programme expands, plus a cost per visit and iteration; see
+    :attr:`~cpfleet.planning.improve.ImproveResult.work`), not seconds, so
+    that a run does the same work on any machine and returns the same plan;
+    ``c`` is set above what an idle machine of the kind it was measured on
+    needs, so the work is done before the share's seconds run out.
     """
-    return max(0, math.floor(seconds / (_IMPROVE_SECONDS_PER_GROUP * max(1, instance.group_count))))
+    return max(0, math.floor(seconds / _IMPROVE_SECONDS_PER_WORK))
 
 
 #: Seconds kept at the end of ``time_limit`` for exporting and checking the plan.
@@ -867,16 +879,21 @@ def solve(
             report("bound", None, float(bound))
 
     # improve: adaptive large-neighbourhood search over the routes, a fixed
-    # number of iterations (reproducible), stopped early only at the deadline.
+    # amount of work (reproducible), stopped early only at the deadline.
     # In joint mode a search within the goal allocation comes first, from the
-    # same start: the one ga mode runs, so that joint mode keeps its plan.
+    # same start: the one ga mode runs, so that joint mode keeps its plan;
+    # then one across the AUVs in its own, smaller share.
     if "improve" in stages and heuristic_schedule is not None and not stop_requested():
-        iterations = improve_iterations(instance, _IMPROVE_SHARE * planned)
-        searches = [allowed] if mode == "ga" else [allocation.allowed(), allowed]
+        searches = [(allowed, improve_work(_IMPROVE_SHARE * planned))]
+        if mode != "ga":
+            searches = [
+                (allocation.allowed(), searches[0][1]),
+                (allowed, improve_work(_JOINT_IMPROVE_SHARE * planned)),
+            ]
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
-        for search_allowed in searches if iterations > 0 else []:
-            if stop_requested():
+        for search_allowed, work in searches:
+            if stop_requested() or work <= 0:
                 break
             try:
                 improved = improve_schedule(
@@ -884,10 +901,12 @@ def solve(
                     start_schedule,
                     allowed=search_allowed,
                     seed=seed,
-                    iterations=iterations,
+                    iterations=_IMPROVE_MAX_ITERATIONS,
                     workers=1,
                     should_stop=stop_requested,
-                    params=ImproveParameters(patience=_IMPROVE_PATIENCE, target=float(bound)),
+                    params=ImproveParameters(
+                        patience=_IMPROVE_PATIENCE, target=float(bound), max_work=work
+                    ),
                     progress=lambda _it, makespan: report("improve", float(makespan), None),
                 )
             except ScheduleError as exc:  # pragma: no cover - the start schedule exports
@@ -917,7 +936,8 @@ def solve(
     if deterministic:
         # CP-SAT's work, not its seconds: a fixed share of the limit at a fixed
         # rate, so that the run does the same work on any machine
-        cp_limit = _DETERMINISTIC_TIME_PER_SECOND * (1 - _IMPROVE_SHARE) * planned
+        searched = _IMPROVE_SHARE + (_JOINT_IMPROVE_SHARE if mode != "ga" else 0.0)
+        cp_limit = _DETERMINISTIC_TIME_PER_SECOND * (1 - searched) * planned
     live = [0]
     cp_start = elapsed()
     outcome: Any = None

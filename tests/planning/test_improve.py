@@ -116,6 +116,33 @@ def test_a_larger_budget_continues_the_same_search(single: Case) -> None:
     _assert_valid(single, long)
 
 
+def test_a_work_budget_ends_the_search_where_it_is_spent(single: Case) -> None:
+    """The work is machine-free: the same budget stops the same search at the same iteration."""
+
+    def run(work: int | None, iterations: int = 10**6) -> ImproveResult:
+        return improve_schedule(
+            single.instance,
+            single.start,
+            allowed=single.allocation.allowed(),
+            seed=3,
+            iterations=iterations,
+            params=ImproveParameters(cycle=60, max_work=work),
+        )
+
+    free = run(None, iterations=120)
+    assert free.work > 0
+    budget = free.work // 2
+    first, second = run(budget), run(budget)
+    assert first.iterations == second.iterations < 120
+    assert first.trace == second.trace and first.work == second.work
+    assert first.work >= budget
+    # a chain spends at least its per-iteration work every iteration
+    assert first.work < run(None, iterations=first.iterations + 1).work
+    # and the stop is where the longer run was at that work
+    assert first.trace == tuple(p for p in free.trace if p[0] <= first.iterations)
+    _assert_valid(single, first)
+
+
 def test_improves_a_single_auv_route_and_stays_valid(single: Case) -> None:
     result = improve_schedule(
         single.instance,

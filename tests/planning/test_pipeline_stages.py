@@ -49,15 +49,12 @@ def test_the_default_solve_is_reproducible(monkeypatch: pytest.MonkeyPatch) -> N
     assert first.plan_valid is True
 
 
-def test_improvement_iterations_follow_the_limit_and_the_mission_only() -> None:
-    from cpfleet.pipeline import improve_iterations
+def test_improvement_work_follows_the_limit_only() -> None:
+    from cpfleet.pipeline import improve_work
 
-    small = compile_instance(load_preset("problem_1", 1))
-    large = compile_instance(load_preset("problem_4", 1))
-    assert improve_iterations(small, 10.0) == improve_iterations(small, 10.0)
-    assert improve_iterations(small, 10.0) > improve_iterations(large, 10.0) > 0
-    assert improve_iterations(small, 20.0) >= 2 * improve_iterations(small, 10.0) - 1
-    assert improve_iterations(small, 0.0) == 0
+    assert improve_work(10.0) == improve_work(10.0) > 0
+    assert improve_work(20.0) >= 2 * improve_work(10.0) - 1
+    assert improve_work(0.0) == 0
 
 
 def test_the_relaxation_bound_is_known_before_the_improvement_stage() -> None:

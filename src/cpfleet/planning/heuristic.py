@@ -67,7 +67,7 @@ from __future__ import annotations
 import time
 from bisect import bisect_left
 from collections.abc import Collection, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 
 from cpfleet.exceptions import CpfleetError
@@ -673,11 +673,15 @@ class _Outcome:
     layers
         The states at the start of each gap ``k`` (before its stations), as
         far as the programme got; ``layers[k]`` depends on ``order[:k]`` only.
+    work
+        States expanded (summed over the gaps the programme went through, in
+        every run of it): a machine-free measure of its cost.
     """
 
     route: tuple[tuple[Step, ...], float] | None
     failed: int
     layers: list[list[_State]]
+    work: int = 0
 
 
 def _insert_stations(
@@ -714,11 +718,13 @@ def _station_programme(
     outcome = _programme(instance, vehicle, order, must_send, resume, burns=0)
     if outcome.route is not None or not fallback:
         return outcome
+    work = outcome.work
     for burns in (1, 2):
         wider = _programme(instance, vehicle, order, must_send, None, burns=burns)
+        work += wider.work
         if wider.route is not None:
-            return _Outcome(wider.route, wider.failed, [])
-    return outcome
+            return _Outcome(wider.route, wider.failed, [], work)
+    return replace(outcome, work=work)
 
 
 def _programme(
@@ -857,9 +863,11 @@ def _programme(
         leg = vehicle.leg(pos, nxt.waypoint)
         return leg is None or e < leg[1] + vehicle.reserve + m or e - leg[1] < required + m
 
+    work = 0
     for k in range(first, n + 1):
         here = positions[k]
         expanded: list[tuple[_State, str]] = []
+        work += len(layer)
         for s in layer:
             # gap actions
             options: list[tuple[_State, str]] = [(s, here)]
@@ -895,9 +903,9 @@ def _programme(
         if k == n:
             finals = [st for st, _ in expanded if st.sent_any or not must_send]
             if not finals:
-                return _Outcome(None, n, layers)
+                return _Outcome(None, n, layers, work)
             best = min(finals, key=lambda st: st.time)
-            return _Outcome((_unwind(best.trail), best.time), -1, layers)
+            return _Outcome((_unwind(best.trail), best.time), -1, layers, work)
 
         nxt = order[k]
         target = nxt.waypoint
@@ -931,7 +939,7 @@ def _programme(
             ss = st.sent_sample and not nxt.sample_units
             new_states.append(_State(e, t, si, ss, st.sent_any, _Trail(st.trail, goal_step)))
         if not new_states:
-            return _Outcome(None, k, layers)
+            return _Outcome(None, k, layers, work)
         by_flags: dict[tuple[bool, bool, bool], list[_State]] = {}
         for st in new_states:
             by_flags.setdefault((st.sent_image, st.sent_sample, st.sent_any), []).append(st)
@@ -1459,6 +1467,8 @@ class StationPlan:
     failed
         Position of the first visit no state could perform (``len(groups)``
         when only the final send was missing); ``-1`` on success.
+    work
+        States the programme expanded for it (a machine-free cost).
     """
 
     groups: tuple[int, ...]
@@ -1467,6 +1477,7 @@ class StationPlan:
     estimate: float
     failed: int
     _layers: list[list[_State]]
+    work: int = 0
 
     def resumable(self, shared: int) -> bool:
         """Whether an order sharing its first ``shared`` visits with this one can resume."""
@@ -1556,7 +1567,7 @@ class RoutePlanner:
         )
         steps, estimate = outcome.route if outcome.route is not None else (None, float("inf"))
         return StationPlan(
-            tuple(groups), must_send, steps, estimate, outcome.failed, outcome.layers
+            tuple(groups), must_send, steps, estimate, outcome.failed, outcome.layers, outcome.work
         )
 
     def improve_order(self, groups: Sequence[int]) -> list[int]:

@@ -208,6 +208,9 @@ class ImproveParameters:
     target
         Stop a chain once its best makespan (seconds) is at most this, e.g. a
         proven lower bound (``None``: never).
+    max_work
+        Stop a chain once its work (:attr:`ImproveResult.work`) reaches this
+        (``None``: never); machine-free, so the stop is reproducible.
     """
 
     min_remove: int = 2
@@ -227,6 +230,7 @@ class ImproveParameters:
     cache_size: int = 4096
     patience: int | None = None
     target: float | None = None
+    max_work: int | None = None
 
 
 @dataclass(frozen=True)
@@ -269,7 +273,12 @@ class ImproveResult:
     iterations
         Iterations done (of the winning chain).
     evaluations
-        Station programmes run (of the winning chain): the work, machine-free.
+        Station programmes run (of the winning chain).
+    work
+        The winning chain's work, machine-free: the states its station
+        programmes expanded plus :data:`ITERATION_WORK` per visit and
+        iteration (twice that when visits may move between AUVs), what its
+        seconds grow with.
     operators
         Per operator (``"destroy:<name>"``, ``"repair:<name>"``, and
         ``"local-search"``), of the winning chain.
@@ -290,6 +299,7 @@ class ImproveResult:
     evaluations: int
     operators: Mapping[str, OperatorStats]
     trace: tuple[tuple[int, Fraction], ...]
+    work: int = 0
     chain: int = 0
     chains: int = 1
     stopped: bool = False
@@ -311,6 +321,15 @@ class ImproveResult:
 #   kind 2: a refuel of ``advance`` ms served by the ASV at ``dock``, then the
 #           undock (``extra`` ms including its separation).
 _Item = tuple[int, int, int, str]
+
+
+#: Work units an iteration costs per visit beyond its station programmes (the
+#: destroy, the repair's insertion scan, the exact dispatch), twice that when
+#: visits may move between AUVs; one unit is one state the station programme
+#: expands.  Fitted on the 30 ALNS searches of the paper's presets, 1 500
+#: iterations each, on a 2-core machine (``benchmarks/improve.py --calibrate``):
+#: 15 microseconds per state, 22 per visit and iteration (45 across AUVs).
+ITERATION_WORK = 1.5
 
 
 def _ms(value: Fraction) -> int:
@@ -533,6 +552,7 @@ class _ChainOutcome:
     operators: dict[str, OperatorStats]
     trace: tuple[tuple[int, int], ...]
     stopped: bool
+    work: int = 0
 
 
 class _Chain:
@@ -558,6 +578,7 @@ class _Chain:
         wide = any(s.kind is StepKind.NAVIGATE for r in routes.values() for s in r)
         self.planners = {a: RoutePlanner(instance, a, fallback=wide) for a in self.names}
         self.evaluations = 0
+        self.work = 0
         self.cache: dict[tuple[str, tuple[int, ...], bool], tuple[tuple[Step, ...] | None, float]]
         self.cache = {}
         self.verified: set[tuple[str, tuple[Step, ...]]] = set()
@@ -578,6 +599,10 @@ class _Chain:
                     or (g in allowed_sets.get(b, ()) and instance.option(b, g) is not None)
                 )
         self._matrices(orders)
+        across = any(len(h) > 1 for h in self.hosts.values())
+        self.iteration_work = math.ceil(
+            ITERATION_WORK * (2 if across else 1) * max(1, len(self.hosts))
+        )
         needs = instance.needs_transmission
         first_sender = next(
             (a for a in self.names if any(s.kind is StepKind.TRANSMIT for s in start_routes[a])),
@@ -887,6 +912,7 @@ class _Chain:
             shared += 1
         plan = self.planners[a].stations(order, must, resume=self.current.plans[a], shared=shared)
         self.evaluations += 1
+        self.work += plan.work
         if len(self.cache) >= self.params.cache_size:
             self.cache.pop(next(iter(self.cache)))
         self.cache[key] = (plan.steps, plan.estimate)
@@ -1002,7 +1028,10 @@ class _Chain:
                 break  # nothing shorter exists
             if p.patience is not None and self.trace and it - self.trace[-1][0] >= p.patience:
                 break  # no new best for `patience` iterations
+            if p.max_work is not None and self.work >= p.max_work:
+                break  # the work budget is spent
             done = it + 1
+            self.work += self.iteration_work
             if self.visits == 0:
                 continue
             phase = it % cycle
@@ -1051,6 +1080,7 @@ class _Chain:
             operators=operators,
             trace=tuple(self.trace),
             stopped=stopped,
+            work=self.work,
         )
 
     def _local_search(self, iteration: int, auvs: list[str]) -> None:
@@ -1281,6 +1311,7 @@ def improve_schedule(
         evaluations=outcome.evaluations,
         operators=MappingProxyType(dict(outcome.operators)),
         trace=trace,
+        work=outcome.work,
         chain=winner,
         chains=len(outcomes),
         stopped=any(o.stopped for o in outcomes),
