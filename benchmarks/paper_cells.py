@@ -116,7 +116,7 @@ def _reference(args: argparse.Namespace) -> None:
         for r in args.robots:
             for p in args.problems:
                 cell = (f"problem_{p}", r, mode)
-                res = _solve(args.other, cell, args.time_limit, args.workers)
+                res = _solve(args.other, cell, args.time_limit, args.workers, args.energy_model)
                 print(
                     f"| {cell[0]} {r} AUV {mode} | {float(str(res['makespan'])):.0f} | "
                     f"{float(str(res['bound'])):.0f} | {_gap(res):.1%} | {res['val']} | "
@@ -137,7 +137,8 @@ def main() -> None:
     parser.add_argument(
         "--energy-model",
         default="default",
-        help="energy model for this tree's solves (safe, domain; default: solve's default)",
+        help="energy model of both code bases' solves (safe, domain; default: solve's "
+        "default; a code base without energy models plans under the domain's)",
     )
     parser.add_argument("--other-name", default="other")
     parser.add_argument(
@@ -161,7 +162,7 @@ def main() -> None:
     print(describe())
     print(
         f"time limit {args.time_limit} s, workers {args.workers}, seed 0, "
-        f"energy model of this tree: {args.energy_model}"
+        f"energy model: {args.energy_model}"
         + (f"; {args.other_name} from {args.other_table}" if args.other_table else "")
     )
     if args.other_only:
@@ -185,7 +186,7 @@ def main() -> None:
                         continue
                     old = table[cell]
                 else:
-                    old = _solve(args.other, cell, args.time_limit, args.workers)
+                    old = _solve(args.other, cell, args.time_limit, args.workers, args.energy_model)
                 new = _solve(new_src, cell, args.time_limit, args.workers, args.energy_model)
                 rows[cell] = (old, new)
                 o, n = float(str(old["makespan"])), float(str(new["makespan"]))

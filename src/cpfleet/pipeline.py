@@ -377,10 +377,10 @@ _JOINT_IMPROVE_SHARE = 0.3
 
 #: Seconds one unit of the improvement stage's work takes
 #: (:attr:`~cpfleet.planning.improve.ImproveResult.work`), an upper estimate:
-#: measured on a 2-core machine up to 21 microseconds (problem_6 with 2 AUVs,
-#: whose routes need pure navigations), 11-14 on the other presets
-#: (``benchmarks/improve.py --calibrate``).
-_IMPROVE_SECONDS_PER_WORK = 2.5e-5
+#: measured on a 2-core machine at 8.6-14.8 microseconds over the 30 searches
+#: of the paper's presets (``benchmarks/improve.py --calibrate``,
+#: ``benchmarks/results/optimiser/improve_calibration.md``), a third more here.
+_IMPROVE_SECONDS_PER_WORK = 2.0e-5
 
 #: Iterations of one improvement search at most (its work budget ends it first).
 _IMPROVE_MAX_ITERATIONS = 10**7

@@ -675,7 +675,8 @@ class _Outcome:
         far as the programme got; ``layers[k]`` depends on ``order[:k]`` only.
     work
         States expanded (summed over the gaps the programme went through, in
-        every run of it): a machine-free measure of its cost.
+        every run of it), plus one per :data:`_SCANS_PER_WORK` targets of pure
+        navigations scanned: a machine-free measure of its cost.
     """
 
     route: tuple[tuple[Step, ...], float] | None
@@ -692,6 +693,12 @@ def _insert_stations(
 ) -> tuple[tuple[Step, ...], float] | None:
     """Best route (steps, estimated duration) for ``order``, or ``None`` when none fits."""
     return _station_programme(instance, vehicle, order, must_send).route
+
+
+#: Targets of pure navigations the programme scans per unit of its work (one
+#: unit: one state expanded); measured on a 2-core machine, a scan takes
+#: 0.25-0.5 microseconds and a state about 12.5 (``benchmarks/improve.py --calibrate``).
+_SCANS_PER_WORK = 24
 
 
 def _station_programme(
@@ -752,6 +759,9 @@ def _programme(
         for combo in ((True, False), (False, True), (True, True)):
             req, drain = instance.transmit_energy(vehicle.name, *combo)
             send_req[combo] = (float(req), float(drain))
+
+    work = 0  # states expanded
+    scanned = [0]  # targets of pure navigations scanned, _SCANS_PER_WORK to a unit
 
     def refuel(pos: str, e: float) -> tuple[str, float, float] | None:
         info = vehicle.refuel(pos)
@@ -821,6 +831,7 @@ def _programme(
         found: list[tuple[_State, str]] = []
         docks: set[str] = set()
         for b in vehicle.burns(pos):
+            scanned[0] += 1
             if b.dock in docks or not b.low + m <= e <= b.high - m:
                 continue
             docks.add(b.dock)
@@ -863,7 +874,6 @@ def _programme(
         leg = vehicle.leg(pos, nxt.waypoint)
         return leg is None or e < leg[1] + vehicle.reserve + m or e - leg[1] < required + m
 
-    work = 0
     for k in range(first, n + 1):
         here = positions[k]
         expanded: list[tuple[_State, str]] = []
@@ -903,9 +913,10 @@ def _programme(
         if k == n:
             finals = [st for st, _ in expanded if st.sent_any or not must_send]
             if not finals:
-                return _Outcome(None, n, layers, work)
+                return _Outcome(None, n, layers, work + scanned[0] // _SCANS_PER_WORK)
             best = min(finals, key=lambda st: st.time)
-            return _Outcome((_unwind(best.trail), best.time), -1, layers, work)
+            route = (_unwind(best.trail), best.time)
+            return _Outcome(route, -1, layers, work + scanned[0] // _SCANS_PER_WORK)
 
         nxt = order[k]
         target = nxt.waypoint
@@ -939,7 +950,7 @@ def _programme(
             ss = st.sent_sample and not nxt.sample_units
             new_states.append(_State(e, t, si, ss, st.sent_any, _Trail(st.trail, goal_step)))
         if not new_states:
-            return _Outcome(None, k, layers, work)
+            return _Outcome(None, k, layers, work + scanned[0] // _SCANS_PER_WORK)
         by_flags: dict[tuple[bool, bool, bool], list[_State]] = {}
         for st in new_states:
             by_flags.setdefault((st.sent_image, st.sent_sample, st.sent_any), []).append(st)
@@ -1468,7 +1479,8 @@ class StationPlan:
         Position of the first visit no state could perform (``len(groups)``
         when only the final send was missing); ``-1`` on success.
     work
-        States the programme expanded for it (a machine-free cost).
+        States the programme expanded for it and targets of pure navigations
+        it scanned (a machine-free cost).
     """
 
     groups: tuple[int, ...]

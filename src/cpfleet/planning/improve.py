@@ -99,10 +99,11 @@ Local search
 
 Workers
 -------
-``workers = k > 1`` runs ``k`` independent chains in ``k`` processes
-(:class:`concurrent.futures.ProcessPoolExecutor`, ``forkserver`` context where
-available), each with the full budget and its own seed (chain 0 uses
-``seed`` itself, so it is the ``workers=1`` run; chain ``i`` a seed derived
+``workers = k > 1`` runs ``k`` independent chains: chain 0 in the calling
+process (it reports its new bests to ``progress``), the others in ``k - 1``
+processes (:class:`concurrent.futures.ProcessPoolExecutor`, ``forkserver``
+context where available), each with the full budget and its own seed (chain
+0 uses ``seed`` itself, so it is the ``workers=1`` run; chain ``i`` a seed derived
 from ``(seed, i)`` by :class:`numpy.random.SeedSequence`).  The best chain wins,
 ties going to the lowest chain index, so the result depends only on the
 schedule, seed, budget and ``workers``.  A process starts by importing cpfleet
@@ -113,6 +114,8 @@ server imports cpfleet once per program, so later calls start faster; as with
 any ``multiprocessing`` program, a script that asks for several workers must
 guard its entry point with ``if __name__ == "__main__":``.  ``should_stop``
 is polled by the calling process, which then tells every worker to stop.
+The pipeline runs one chain (a process pool per solve, and the guard it asks
+of every script, are more than the second chain gains there).
 
 Use in the pipeline
 -------------------
@@ -276,7 +279,8 @@ class ImproveResult:
         Station programmes run (of the winning chain).
     work
         The winning chain's work, machine-free: the states its station
-        programmes expanded plus :data:`ITERATION_WORK` per visit and
+        programmes expanded and the targets of pure navigations they scanned,
+        plus :data:`ITERATION_WORK` per visit and
         iteration (twice that when visits may move between AUVs), what its
         seconds grow with.
     operators
@@ -1163,7 +1167,11 @@ def _run_chains(
     iterations: int,
     workers: int,
     should_stop: Callable[[], bool] | None,
+    on_best: Callable[[int, int], None] | None = None,
 ) -> list[_ChainOutcome]:
+    """Chain 0 in this process (it reports its new bests to ``on_best``), the
+    others in ``workers - 1`` processes; every chain stops when ``should_stop``
+    returns true."""
     methods = multiprocessing.get_all_start_methods()
     context: multiprocessing.context.BaseContext
     if "forkserver" in methods:
@@ -1175,7 +1183,7 @@ def _run_chains(
     stop = context.Event()
     mission = _mission_fields(instance.mission)
     with ProcessPoolExecutor(
-        max_workers=workers, mp_context=context, initializer=_worker_init, initargs=(stop,)
+        max_workers=workers - 1, mp_context=context, initializer=_worker_init, initargs=(stop,)
     ) as pool:
         futures: list[Future[_ChainOutcome]] = [
             pool.submit(
@@ -1189,10 +1197,21 @@ def _run_chains(
                 iterations,
                 (instance.energy_model.value, instance.energy_margin),
             )
-            for i in range(workers)
+            for i in range(1, workers)
         ]
+
+        def stop_here() -> bool:
+            if stop.is_set():
+                return True
+            if should_stop is not None and should_stop():
+                stop.set()
+                return True
+            return False
+
         pending = set(futures)
         try:
+            here = _Chain(instance, routes, start_makespan, allowed, seed, params)
+            first = here.run(iterations, stop_here, on_best)
             while pending:
                 _, pending = wait(pending, timeout=0.05, return_when=FIRST_COMPLETED)
                 if should_stop is not None and not stop.is_set() and should_stop():
@@ -1200,7 +1219,7 @@ def _run_chains(
         except BaseException:  # e.g. KeyboardInterrupt: let the workers end at once
             stop.set()
             raise
-        return [f.result() for f in futures]
+        return [first, *(f.result() for f in futures)]
 
 
 # ---------------------------------------------------------------------------
@@ -1239,7 +1258,7 @@ def improve_schedule(
     iterations
         The work budget: destroy-repair iterations per chain (``>= 0``).
     workers
-        Independent chains, run in as many processes when above 1.
+        Independent chains: chain 0 here, the others in as many processes.
     should_stop
         Polled once per iteration; when it returns true the best schedule so
         far is returned.
@@ -1247,7 +1266,7 @@ def improve_schedule(
         Tuning (:class:`ImproveParameters`).
     progress
         Called with ``(iteration, makespan)`` at every new best of the chain
-        (one worker only: chains in other processes report at the end).
+        (chain 0, which runs in this process; the others report at the end).
         The makespan is the search's exact replica of the export's.
 
     Returns
@@ -1275,19 +1294,28 @@ def improve_schedule(
     routes = {a: tuple(schedule.routes.get(a, ())) for a in names}
     allowed_t = None if allowed is None else {a: tuple(sorted(g)) for a, g in allowed.items()}
 
+    report = None
+    if progress is not None:
+        callback = progress
+
+        def report(iteration: int, makespan_ms: int) -> None:
+            callback(iteration, Fraction(makespan_ms) * _GRID)
+
     if workers == 1 or iterations == 0:
         chain = _Chain(instance, routes, start_ms, allowed_t, seed, params)
-        report = None
-        if progress is not None:
-            callback = progress
-
-            def report(iteration: int, makespan_ms: int) -> None:
-                callback(iteration, Fraction(makespan_ms) * _GRID)
-
         outcomes = [chain.run(iterations, should_stop, report)]
     else:
         outcomes = _run_chains(
-            instance, routes, start_ms, allowed_t, seed, params, iterations, workers, should_stop
+            instance,
+            routes,
+            start_ms,
+            allowed_t,
+            seed,
+            params,
+            iterations,
+            workers,
+            should_stop,
+            report,
         )
     winner = min(range(len(outcomes)), key=lambda i: (outcomes[i].makespan, i))
     outcome = outcomes[winner]
