@@ -369,7 +369,7 @@ _HEURISTIC_SHARE = 0.5
 #: Share of ``time_limit`` (less the finishing reserve) for the improvement
 #: stage's search within the allocation (the one ``ga`` mode runs); CP-SAT,
 #: which proves the bound and may improve further, has the rest.
-_IMPROVE_SHARE = 0.45
+_IMPROVE_SHARE = 0.5
 
 #: In ``joint`` mode, the share of the search across the AUVs that follows the
 #: one within the allocation; CP-SAT has what the two leave.
@@ -379,8 +379,11 @@ _JOINT_IMPROVE_SHARE = 0.3
 #: (:attr:`~cpfleet.planning.improve.ImproveResult.work`), an upper estimate:
 #: measured on a 2-core machine at 8.6-14.8 microseconds over the 30 searches
 #: of the paper's presets (``benchmarks/improve.py --calibrate``,
-#: ``benchmarks/results/optimiser/improve_calibration.md``), a third more here.
-_IMPROVE_SECONDS_PER_WORK = 2.0e-5
+#: ``benchmarks/results/optimiser/improve_calibration.md``).  Just above the largest
+#: (a search then overshoots its share by at most a few per cent, which the
+#: stages after it absorb), since a larger figure costs the large one-AUV
+#: searches iterations: 20 microseconds lost problem_4 with one AUV 1.4 %.
+_IMPROVE_SECONDS_PER_WORK = 1.5e-5
 
 #: Iterations of one improvement search at most (its work budget ends it first).
 _IMPROVE_MAX_ITERATIONS = 10**7
