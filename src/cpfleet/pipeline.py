@@ -886,18 +886,18 @@ def solve(
     # In joint mode a search within the goal allocation comes first, from the
     # same start: the one ga mode runs, so that joint mode keeps its plan;
     # then one across the AUVs in its own, smaller share.
+    searched = 0.0  # the shares of the planned seconds the searches were given
     if "improve" in stages and heuristic_schedule is not None and not stop_requested():
-        searches = [(allowed, improve_work(_IMPROVE_SHARE * planned))]
+        searches = [(allowed, _IMPROVE_SHARE)]
         if mode != "ga":
-            searches = [
-                (allocation.allowed(), searches[0][1]),
-                (allowed, improve_work(_JOINT_IMPROVE_SHARE * planned)),
-            ]
+            searches = [(allocation.allowed(), _IMPROVE_SHARE), (allowed, _JOINT_IMPROVE_SHARE)]
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
-        for search_allowed, work in searches:
+        for search_allowed, share in searches:
+            work = improve_work(share * planned)
             if stop_requested() or work <= 0:
                 break
+            searched += share
             try:
                 improved = improve_schedule(
                     instance,
@@ -938,8 +938,8 @@ def solve(
     cp_limit = remaining
     if deterministic:
         # CP-SAT's work, not its seconds: a fixed share of the limit at a fixed
-        # rate, so that the run does the same work on any machine
-        searched = _IMPROVE_SHARE + (_JOINT_IMPROVE_SHARE if mode != "ga" else 0.0)
+        # rate, so that the run does the same work on any machine (what the
+        # improvement searches did not use: all of it without a first plan)
         cp_limit = _DETERMINISTIC_TIME_PER_SECOND * (1 - searched) * planned
     live = [0]
     cp_start = elapsed()
