@@ -43,26 +43,31 @@ def validate_binary() -> Path:
     return binary
 
 
-#: Tests after which SIGINT was left ignored (restored here, reported at the end).
+#: Where SIGINT was found ignored (restored there, reported at the end).
 _IGNORED_SIGINT: list[str] = []
 
 
 @pytest.fixture(autouse=True)
 def _sigint_not_left_ignored(request: pytest.FixtureRequest) -> Iterator[None]:
-    """Give SIGINT back its default handler when a test leaves it ignored.
+    """Give SIGINT back its default handler wherever it is found ignored.
 
-    An ignored SIGINT is inherited by every process the later tests start, so
-    the Ctrl-C tests would see their signal lost; the tests doing so are named
-    at the end of the run (:func:`pytest_terminal_summary`).
+    An ignored SIGINT is inherited by every process the tests start, so the
+    Ctrl-C tests would see their signal lost.  A run started as a background
+    job of a non-interactive shell (``cmd &``) begins with SIGINT ignored; a
+    test may also leave it so.  Both are named at the end of the run
+    (:func:`pytest_terminal_summary`).
     """
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        _IGNORED_SIGINT.append(f"before {request.node.nodeid}")
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
-        _IGNORED_SIGINT.append(request.node.nodeid)
+        _IGNORED_SIGINT.append(f"after {request.node.nodeid}")
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def pytest_terminal_summary(terminalreporter: Any) -> None:
     if _IGNORED_SIGINT:
         terminalreporter.write_line(
-            "tests that left SIGINT ignored (restored after each): " + ", ".join(_IGNORED_SIGINT)
+            "SIGINT was found ignored (and restored): " + ", ".join(_IGNORED_SIGINT)
         )
