@@ -97,18 +97,23 @@ def test_same_seed_and_budget_give_the_same_schedule(single: Case) -> None:
     assert runs[0].operators == runs[1].operators
 
 
+def _search(single: Case, seed: int, iterations: int, max_work: int | None = None) -> ImproveResult:
+    """A search within the allocation with a few cooling cycles (``cycle=60``)."""
+    return improve_schedule(
+        single.instance,
+        single.start,
+        allowed=single.allocation.allowed(),
+        seed=seed,
+        iterations=iterations,
+        params=ImproveParameters(cycle=60, max_work=max_work),
+    )
+
+
 def test_a_larger_budget_continues_the_same_search(single: Case) -> None:
     """Nothing depends on the budget: a short run is the start of a longer one."""
 
     def run(iterations: int) -> ImproveResult:
-        return improve_schedule(
-            single.instance,
-            single.start,
-            allowed=single.allocation.allowed(),
-            seed=11,
-            iterations=iterations,
-            params=ImproveParameters(cycle=60),  # a few cooling cycles
-        )
+        return _search(single, 11, iterations)
 
     short, long = run(100), run(250)
     assert long.makespan <= short.makespan
@@ -120,14 +125,7 @@ def test_a_work_budget_ends_the_search_where_it_is_spent(single: Case) -> None:
     """The work is machine-free: the same budget stops the same search at the same iteration."""
 
     def run(work: int | None, iterations: int = 10**6) -> ImproveResult:
-        return improve_schedule(
-            single.instance,
-            single.start,
-            allowed=single.allocation.allowed(),
-            seed=3,
-            iterations=iterations,
-            params=ImproveParameters(cycle=60, max_work=work),
-        )
+        return _search(single, 3, iterations, work)
 
     free = run(None, iterations=120)
     assert free.work > 0

@@ -763,6 +763,9 @@ def _programme(
     work = 0  # states expanded
     scanned = [0]  # targets of pure navigations scanned, _SCANS_PER_WORK to a unit
 
+    def spent() -> int:
+        return work + scanned[0] // _SCANS_PER_WORK
+
     def refuel(pos: str, e: float) -> tuple[str, float, float] | None:
         info = vehicle.refuel(pos)
         if info is None:
@@ -913,10 +916,9 @@ def _programme(
         if k == n:
             finals = [st for st, _ in expanded if st.sent_any or not must_send]
             if not finals:
-                return _Outcome(None, n, layers, work + scanned[0] // _SCANS_PER_WORK)
+                return _Outcome(None, n, layers, spent())
             best = min(finals, key=lambda st: st.time)
-            route = (_unwind(best.trail), best.time)
-            return _Outcome(route, -1, layers, work + scanned[0] // _SCANS_PER_WORK)
+            return _Outcome((_unwind(best.trail), best.time), -1, layers, spent())
 
         nxt = order[k]
         target = nxt.waypoint
@@ -950,7 +952,7 @@ def _programme(
             ss = st.sent_sample and not nxt.sample_units
             new_states.append(_State(e, t, si, ss, st.sent_any, _Trail(st.trail, goal_step)))
         if not new_states:
-            return _Outcome(None, k, layers, work + scanned[0] // _SCANS_PER_WORK)
+            return _Outcome(None, k, layers, spent())
         by_flags: dict[tuple[bool, bool, bool], list[_State]] = {}
         for st in new_states:
             by_flags.setdefault((st.sent_image, st.sent_sample, st.sent_any), []).append(st)

@@ -330,9 +330,10 @@ _Item = tuple[int, int, int, str]
 #: Work units an iteration costs per visit beyond its station programmes (the
 #: destroy, the repair's insertion scan, the exact dispatch), twice that when
 #: visits may move between AUVs; one unit is one state the station programme
-#: expands.  Fitted on the 30 ALNS searches of the paper's presets, 1 500
-#: iterations each, on a 2-core machine (``benchmarks/improve.py --calibrate``):
-#: 15 microseconds per state, 22 per visit and iteration (45 across AUVs).
+#: expands.  Fitted by least squares on the 30 ALNS searches of the paper's
+#: presets, 1 500 iterations each, on a 2-core machine: 15 microseconds per
+#: state, 22 per visit and iteration (45 across AUVs); ``benchmarks/improve.py
+#: --calibrate`` checks the resulting seconds per unit.
 ITERATION_WORK = 1.5
 
 
