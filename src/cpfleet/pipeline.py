@@ -20,7 +20,9 @@ the time limit and the mission alone:
    neighbourhood search over the routes for the work :func:`improve_work`
    gives :data:`_IMPROVE_SHARE` of the planned seconds, stopping early after
    :data:`_IMPROVE_PATIENCE` iterations without a new best or at the lower
-   bound; in ``joint`` mode first the search ``ga`` mode runs (within the goal
+   bound, as ``workers`` independent chains (each a process but the first)
+   when the work is at least :data:`_CHAIN_MIN_WORK`; in ``joint`` mode
+   first the search ``ga`` mode runs (within the goal
    allocation, from the same start), then one across the AUVs for
    :data:`_JOINT_IMPROVE_SHARE` of the seconds, so that ``joint`` mode keeps
    ``ga`` mode's improved plan;
@@ -385,6 +387,12 @@ _JOINT_IMPROVE_SHARE = 0.3
 #: searches iterations: 20 microseconds lost problem_4 with one AUV 1.4 %.
 _IMPROVE_SECONDS_PER_WORK = 1.5e-5
 
+#: Work of an improvement search below which it runs one chain whatever
+#: ``workers`` says: each further chain is a fresh process that takes about
+#: 0.4 s to start (importing cpfleet, compiling the mission) on a 2-core
+#: machine, a fifth of a 2 s share.
+_CHAIN_MIN_WORK = math.floor(2.0 / _IMPROVE_SECONDS_PER_WORK)
+
 #: Iterations of one improvement search at most (its work budget ends it first).
 _IMPROVE_MAX_ITERATIONS = 10**7
 
@@ -654,8 +662,12 @@ def solve(
         Seed of k-means and of CP-SAT: an integer in ``[0, MAX_SEED]``
         (CP-SAT's ``random_seed`` is a 32-bit signed integer).
     workers
-        CP-SAT workers when not ``deterministic`` (default: the machine's
-        cores, at most 2).
+        Independent chains of the improvement stage (the first in this
+        process, each other in a process of its own; one chain when a
+        search's share is under 2 s), and CP-SAT's workers when not
+        ``deterministic`` (default: the machine's cores, at most 2).  The plan
+        depends on it: the same seed with another ``workers`` may give
+        another plan.
     deterministic
         Reproducible search (the default): every stage's budget is a count of
         work fixed by ``time_limit`` and the mission (the improvement stage's
@@ -905,7 +917,7 @@ def solve(
                     allowed=search_allowed,
                     seed=seed,
                     iterations=_IMPROVE_MAX_ITERATIONS,
-                    workers=1,
+                    workers=workers if work >= _CHAIN_MIN_WORK else 1,
                     should_stop=stop_requested,
                     params=ImproveParameters(
                         patience=_IMPROVE_PATIENCE, target=float(bound), max_work=work
@@ -915,6 +927,7 @@ def solve(
             except ScheduleError as exc:  # pragma: no cover - the start schedule exports
                 reasons.append(f"improvement stage failed: {exc}")
                 continue
+            reasons.extend(improved.failures)
             if improved.makespan < improved.start_makespan:
                 candidate = _complete(instance, improved.schedule)
                 if candidate is not None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -9,6 +11,7 @@ import pytest
 
 from cpfleet.checker import check_plan
 from cpfleet.pddl.problem_writer import problem_to_pddl
+from cpfleet.planning import improve as improve_module
 from cpfleet.planning.allocation import Allocation, allocate
 from cpfleet.planning.export import export_schedule
 from cpfleet.planning.heuristic import RoutePlanner, construct_schedule
@@ -282,6 +285,71 @@ def test_two_workers_are_reproducible_and_no_worse_than_one(single: Case) -> Non
     if two[0].chain == 0:
         assert _routes(two[0].schedule) == _routes(one.schedule)
     _assert_valid(single, two[0])
+
+
+def test_a_script_without_a_main_guard_runs_several_chains(tmp_path: Path) -> None:
+    # the other chains run in fresh interpreters, not multiprocessing children
+    # that import the caller's main module again
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "from cpfleet.planning.allocation import allocate\n"
+        "from cpfleet.planning.heuristic import construct_schedule\n"
+        "from cpfleet.planning.improve import improve_schedule\n"
+        "from cpfleet.planning.instance import compile_instance\n"
+        "from cpfleet.scenarios import load_preset\n"
+        "instance = compile_instance(load_preset('problem_1', robots=1))\n"
+        "allocation = allocate(instance, seed=0)\n"
+        "start = construct_schedule(instance, allocation.groups).schedule\n"
+        "r = improve_schedule(instance, start, allowed=allocation.allowed(),"
+        " iterations=40, workers=2)\n"
+        "print('chains', r.chains, 'failures', len(r.failures))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["chains", "2", "failures", "0"]
+
+
+def test_a_failed_chain_process_is_reported_and_chain_0_kept(
+    single: Case, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def run() -> ImproveResult:
+        return improve_schedule(
+            single.instance, single.start, allowed=single.allocation.allowed(),
+            seed=4, iterations=60, workers=2,
+        )  # fmt: skip
+
+    alone = improve_schedule(
+        single.instance, single.start, allowed=single.allocation.allowed(), seed=4, iterations=60
+    )
+    monkeypatch.setattr(improve_module.sys, "executable", "/bin/false")
+    result = run()
+    assert result.chains == 1
+    assert len(result.failures) == 1
+    assert "improvement chain 1 failed (exit status 1)" in result.failures[0]
+    assert result.makespan == alone.makespan
+    assert _routes(result.schedule) == _routes(alone.schedule)
+    _assert_valid(single, result)
+
+
+def test_should_stop_ends_the_other_chains_too(single: Case) -> None:
+    polls = [0]
+
+    def should_stop() -> bool:
+        polls[0] += 1
+        return polls[0] > 30
+
+    result = improve_schedule(
+        single.instance, single.start, allowed=single.allocation.allowed(),
+        seed=4, iterations=10**7, workers=2, should_stop=should_stop,
+    )  # fmt: skip
+    # ten million iterations would take hours: every chain was told to stop
+    assert result.stopped
+    assert result.chains == 2
+    assert result.failures == ()
+    assert result.iterations < 10**7
+    _assert_valid(single, result)
 
 
 def test_val_accepts_an_improved_plan(single: Case, validate_binary: Path) -> None:

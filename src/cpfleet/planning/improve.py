@@ -100,22 +100,21 @@ Local search
 Workers
 -------
 ``workers = k > 1`` runs ``k`` independent chains: chain 0 in the calling
-process (it reports its new bests to ``progress``), the others in ``k - 1``
-processes (:class:`concurrent.futures.ProcessPoolExecutor`, ``forkserver``
-context where available), each with the full budget and its own seed (chain
-0 uses ``seed`` itself, so it is the ``workers=1`` run; chain ``i`` a seed derived
-from ``(seed, i)`` by :class:`numpy.random.SeedSequence`).  The best chain wins,
-ties going to the lowest chain index, so the result depends only on the
-schedule, seed, budget and ``workers``.  A process starts by importing cpfleet
-and compiling the mission again (a :class:`~cpfleet.planning.instance.PlanningInstance`
-does not pickle; the mission is passed by its fields), which costs seconds:
-more workers only pay off for budgets of many seconds.  The ``forkserver``
-server imports cpfleet once per program, so later calls start faster; as with
-any ``multiprocessing`` program, a script that asks for several workers must
-guard its entry point with ``if __name__ == "__main__":``.  ``should_stop``
-is polled by the calling process, which then tells every worker to stop.
-The pipeline runs one chain (a process pool per solve, and the guard it asks
-of every script, are more than the second chain gains there).
+process (it reports its new bests to ``progress``), the others each in a fresh
+interpreter running :mod:`cpfleet.planning.chain_process` (not a
+:mod:`multiprocessing` child, so the caller's main module is not imported
+again and a script needs no ``if __name__ == "__main__":`` guard).  Each has
+the full budget and its own seed (chain 0 uses ``seed`` itself, so it is the
+``workers=1`` run; chain ``i`` a seed derived from ``(seed, i)`` by
+:class:`numpy.random.SeedSequence`).  The best chain wins, ties going to the
+lowest chain index, so the result depends only on the schedule, seed, budget
+and ``workers``.  A process starts by importing cpfleet and compiling the
+mission again (a :class:`~cpfleet.planning.instance.PlanningInstance` does
+not pickle; the mission is passed by its fields), about 0.4 s on a 2-core
+machine, so more workers pay off only for budgets of seconds.
+``should_stop`` is polled by the calling process, which then tells every
+other chain to stop.  A chain whose process fails is left out, with the
+reason in :attr:`ImproveResult.failures`.
 
 Use in the pipeline
 -------------------
@@ -127,15 +126,19 @@ can be exported directly or handed to CP-SAT as a hint.
 
 from __future__ import annotations
 
+import contextlib
 import math
-import multiprocessing
+import os
+import pickle
 import random
-import signal
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable, Collection, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, fields
 from fractions import Fraction
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -289,7 +292,10 @@ class ImproveResult:
     trace
         ``(iteration, best makespan)`` at the start and at every new best.
     chain, chains
-        The winning chain and how many ran.
+        The winning chain and how many ran to the end.
+    failures
+        Why chains in other processes failed (their outcomes are left out;
+        the result is then not the one ``workers`` promises).
     stopped
         Whether ``should_stop`` ended the search before the budget.
     seconds
@@ -306,6 +312,7 @@ class ImproveResult:
     work: int = 0
     chain: int = 0
     chains: int = 1
+    failures: tuple[str, ...] = ()
     stopped: bool = False
     seconds: float = 0.0
 
@@ -1114,14 +1121,6 @@ class _Chain:
 # processes
 # ---------------------------------------------------------------------------
 
-_STOP: Any = None
-
-
-def _worker_init(stop: Any) -> None:
-    global _STOP
-    _STOP = stop
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
-
 
 def _mission_fields(mission: Mission) -> dict[str, Any]:
     """The mission's fields, read-only mappings as dicts (so that they pickle)."""
@@ -1134,7 +1133,8 @@ def _mission_fields(mission: Mission) -> dict[str, Any]:
     return out
 
 
-def _chain_in_process(
+def run_chain(
+    *,
     mission: dict[str, Any],
     routes: dict[str, tuple[Step, ...]],
     start_makespan: int,
@@ -1142,11 +1142,16 @@ def _chain_in_process(
     seed: int,
     params: ImproveParameters,
     iterations: int,
-    energy: tuple[str, Fraction] = ("domain", Fraction(0)),
+    energy: tuple[str, Fraction],
+    should_stop: Callable[[], bool] | None,
 ) -> _ChainOutcome:
-    instance = compile_instance(Mission(**mission), *energy)  # the parent's energy model
-    stop = _STOP
-    should_stop = None if stop is None else stop.is_set
+    """One chain from picklable arguments (what :mod:`cpfleet.planning.chain_process` runs).
+
+    The mission comes as its fields and the energy model as ``(name,
+    margin)``, since a :class:`~cpfleet.planning.instance.PlanningInstance`
+    does not pickle; it is compiled again here.
+    """
+    instance = compile_instance(Mission(**mission), *energy)
     chain = _Chain(instance, routes, start_makespan, allowed, seed, params)
     return chain.run(iterations, should_stop)
 
@@ -1156,6 +1161,79 @@ def _chain_seed(seed: int, chain: int) -> int:
         return seed
     state = np.random.SeedSequence([seed & 0xFFFFFFFF, chain]).generate_state(2)
     return int(state[0]) << 32 | int(state[1])
+
+
+class _ChainProcess:
+    """A chain in a fresh interpreter (:mod:`cpfleet.planning.chain_process`)."""
+
+    def __init__(self, index: int, arguments: dict[str, Any]) -> None:
+        self.index = index
+        # files, not pipes, so that nothing can block; closed by close()
+        self.out = tempfile.TemporaryFile()  # noqa: SIM115
+        self.err = tempfile.TemporaryFile()  # noqa: SIM115
+        env = dict(os.environ)
+        # the child imports the very cpfleet this process runs
+        here = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (here, env.get("PYTHONPATH")) if p)
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "cpfleet.planning.chain_process"],
+            stdin=subprocess.PIPE,
+            stdout=self.out,
+            stderr=self.err,
+            env=env,
+            start_new_session=True,  # Ctrl-C reaches this process only; it stops the child
+        )
+        payload = pickle.dumps(arguments, protocol=pickle.HIGHEST_PROTOCOL)
+        stdin = self.process.stdin
+        assert stdin is not None
+        self.stopped = False
+        try:
+            stdin.write(len(payload).to_bytes(8, "big") + payload)
+            stdin.flush()
+        except OSError:  # the process ended at once: outcome() says why
+            self.stopped = True
+
+    def stop(self) -> None:
+        """Ask the chain to return its best so far (closing its stdin)."""
+        if not self.stopped:
+            self.stopped = True
+            stdin = self.process.stdin
+            assert stdin is not None
+            with contextlib.suppress(OSError):  # the child may have ended
+                stdin.close()
+
+    def done(self) -> bool:
+        return self.process.poll() is not None
+
+    def outcome(self) -> _ChainOutcome:
+        """The chain's outcome, once it has ended.
+
+        Raises
+        ------
+        RuntimeError
+            When the process failed (with the end of its stderr).
+        """
+        code = self.process.wait()
+        self.stop()
+        self.out.seek(0)
+        data = self.out.read()
+        if code == 0 and data:
+            outcome: _ChainOutcome = pickle.loads(data)
+            return outcome
+        self.err.seek(0)
+        tail = self.err.read().decode(errors="replace").strip().splitlines()[-5:]
+        raise RuntimeError(
+            f"improvement chain {self.index} failed (exit status {code}): "
+            + (" / ".join(tail) or "no output")
+        )
+
+    def close(self) -> None:
+        self.stop()
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait()
+        self.out.close()
+        self.err.close()
 
 
 def _run_chains(
@@ -1169,58 +1247,45 @@ def _run_chains(
     workers: int,
     should_stop: Callable[[], bool] | None,
     on_best: Callable[[int, int], None] | None = None,
-) -> list[_ChainOutcome]:
+) -> tuple[list[_ChainOutcome], list[str]]:
     """Chain 0 in this process (it reports its new bests to ``on_best``), the
     others in ``workers - 1`` processes; every chain stops when ``should_stop``
-    returns true."""
-    methods = multiprocessing.get_all_start_methods()
-    context: multiprocessing.context.BaseContext
-    if "forkserver" in methods:
-        context = multiprocessing.get_context("forkserver")
-        # the server imports cpfleet once; every worker forked from it inherits it
-        context.set_forkserver_preload([__name__])
-    else:  # pragma: no cover - platforms without fork
-        context = multiprocessing.get_context("spawn")
-    stop = context.Event()
-    mission = _mission_fields(instance.mission)
-    with ProcessPoolExecutor(
-        max_workers=workers - 1, mp_context=context, initializer=_worker_init, initargs=(stop,)
-    ) as pool:
-        futures: list[Future[_ChainOutcome]] = [
-            pool.submit(
-                _chain_in_process,
-                mission,
-                routes,
-                start_makespan,
-                allowed,
-                _chain_seed(seed, i),
-                params,
-                iterations,
-                (instance.energy_model.value, instance.energy_margin),
-            )
-            for i in range(1, workers)
-        ]
+    returns true.  The outcomes of the chains that ran (chain 0 first), and
+    why any other failed."""
+    arguments = {
+        "mission": _mission_fields(instance.mission),
+        "routes": routes,
+        "start_makespan": start_makespan,
+        "allowed": allowed,
+        "params": params,
+        "iterations": iterations,
+        "energy": (instance.energy_model.value, instance.energy_margin),
+    }
+    children: list[_ChainProcess] = []
+    try:
+        for i in range(1, workers):
+            children.append(_ChainProcess(i, {**arguments, "seed": _chain_seed(seed, i)}))
 
         def stop_here() -> bool:
-            if stop.is_set():
-                return True
-            if should_stop is not None and should_stop():
-                stop.set()
-                return True
-            return False
+            return should_stop is not None and should_stop()
 
-        pending = set(futures)
-        try:
-            here = _Chain(instance, routes, start_makespan, allowed, seed, params)
-            first = here.run(iterations, stop_here, on_best)
-            while pending:
-                _, pending = wait(pending, timeout=0.05, return_when=FIRST_COMPLETED)
-                if should_stop is not None and not stop.is_set() and should_stop():
-                    stop.set()
-        except BaseException:  # e.g. KeyboardInterrupt: let the workers end at once
-            stop.set()
-            raise
-        return [first, *(f.result() for f in futures)]
+        here = _Chain(instance, routes, start_makespan, allowed, seed, params)
+        outcomes = [here.run(iterations, stop_here, on_best)]
+        while not all(child.done() for child in children):
+            if should_stop is not None and should_stop():
+                for child in children:
+                    child.stop()
+            time.sleep(0.02)
+        failures: list[str] = []
+        for child in children:
+            try:
+                outcomes.append(child.outcome())
+            except RuntimeError as exc:
+                failures.append(str(exc))
+        return outcomes, failures
+    finally:  # e.g. KeyboardInterrupt: the children end at once
+        for child in children:
+            child.close()
 
 
 # ---------------------------------------------------------------------------
@@ -1305,8 +1370,9 @@ def improve_schedule(
     if workers == 1 or iterations == 0:
         chain = _Chain(instance, routes, start_ms, allowed_t, seed, params)
         outcomes = [chain.run(iterations, should_stop, report)]
+        failures: list[str] = []
     else:
-        outcomes = _run_chains(
+        outcomes, failures = _run_chains(
             instance,
             routes,
             start_ms,
@@ -1343,6 +1409,7 @@ def improve_schedule(
         work=outcome.work,
         chain=winner,
         chains=len(outcomes),
+        failures=tuple(failures),
         stopped=any(o.stopped for o in outcomes),
         seconds=time.perf_counter() - t0,
     )
