@@ -35,8 +35,8 @@ from cpfleet.scenarios import load_preset
 from cpfleet.solvers.ortools.relaxation import relaxation_bound
 from cpfleet.solvers.ortools.solve import RELAXATION_MAX, RELAXATION_SHARE
 
-#: The pipeline's share of the time limit for the improvement stage (the
-#: relaxation's budget is a share of the rest).
+#: The share of the time limit of which the relaxation's budget is
+#: ``RELAXATION_SHARE`` (the pipeline's ``_RELAXATION_BASE``).
 _IMPROVE_SHARE = 0.5
 
 

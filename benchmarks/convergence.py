@@ -9,7 +9,8 @@ as a source folder (a checkout of an older commit, e.g. made with
 other.
 
     python benchmarks/convergence.py --other /tmp/old/src --other-name "main@a252613" \\
-        [--time-limit 30] [--cells problem_3:1 problem_6:3] [--out benchmarks/results/convergence]
+        [--time-limit 30] [--cells problem_3:1 problem_6:3] [--energy-model domain] \\
+        [--out benchmarks/results/convergence]
 
 It prints, per cell and code base, the makespan and bound at 5, 10, 30, ...
 seconds, and writes ``convergence.png`` (one panel per cell, makespan solid,
@@ -32,12 +33,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Run in a child process: solve one cell and print its trace as JSON.
 _CHILD = """
-import json, sys
+import inspect, json, sys
 from cpfleet import solve
 from cpfleet.scenarios import load_preset
-name, robots, limit, mode, workers = sys.argv[1:6]
+name, robots, limit, mode, workers, energy = sys.argv[1:7]
+extra = {}
+if energy != "default" and "energy_model" in inspect.signature(solve).parameters:
+    extra["energy_model"] = energy
 r = solve(load_preset(name, int(robots)), mode=mode, time_limit=float(limit), seed=0,
-          workers=int(workers))
+          workers=int(workers), **extra)
 print(json.dumps({
     "makespan": r.makespan, "bound": float(r.lower_bound), "seconds": r.solve_seconds,
     "valid": r.plan_valid,
@@ -46,11 +50,13 @@ print(json.dumps({
 """
 
 
-def _run(src: Path, cell: str, limit: float, mode: str, workers: int) -> dict[str, object]:
+def _run(
+    src: Path, cell: str, limit: float, mode: str, workers: int, energy: str
+) -> dict[str, object]:
     name, robots = cell.split(":")
     env = dict(os.environ, PYTHONPATH=str(src))
     proc = subprocess.run(
-        [sys.executable, "-c", _CHILD, name, robots, str(limit), mode, str(workers)],
+        [sys.executable, "-c", _CHILD, name, robots, str(limit), mode, str(workers), energy],
         env=env,
         capture_output=True,
         text=True,
@@ -80,9 +86,19 @@ def main() -> None:
     parser.add_argument("--cells", nargs="+", default=["problem_3:1", "problem_6:3"])
     parser.add_argument("--mode", default="ga")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument(
+        "--energy-model",
+        default="default",
+        help="energy model of both code bases' solves (safe, domain; default: solve's "
+        "default; a code base without energy models plans under the domain's)",
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/convergence")
     args = parser.parse_args()
     print(describe())
+    print(
+        f"time limit {args.time_limit} s, mode {args.mode}, workers {args.workers}, seed 0, "
+        f"energy model: {args.energy_model}"
+    )
     codes = {args.other_name: args.other, "this tree": args.src}
     results: dict[str, dict[str, dict[str, object]]] = {}
     marks = [t for t in (1, 5, 10, 30, 60, 120, 300) if t <= args.time_limit]
@@ -91,7 +107,7 @@ def main() -> None:
     for cell in args.cells:
         results[cell] = {}
         for label, src in codes.items():
-            res = _run(src, cell, args.time_limit, args.mode, args.workers)
+            res = _run(src, cell, args.time_limit, args.mode, args.workers, args.energy_model)
             results[cell][label] = res
             trace = res["trace"]
             assert isinstance(trace, list)

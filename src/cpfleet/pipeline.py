@@ -370,12 +370,20 @@ _HEURISTIC_SHARE = 0.5
 
 #: Share of ``time_limit`` (less the finishing reserve) for the improvement
 #: stage's search within the allocation (the one ``ga`` mode runs); CP-SAT,
-#: which proves the bound and may improve further, has the rest.
-_IMPROVE_SHARE = 0.5
+#: which proves the bound and may improve further, has the rest.  Measured
+#: against 0.5 on six one- and two-AUV paper cells (30 s, 2 workers): 0.65
+#: shortened problem_2 and problem_5 with one AUV by 0.6 %, 0.6 the second.
+_IMPROVE_SHARE = 0.6
 
 #: In ``joint`` mode, the share of the search across the AUVs that follows the
-#: one within the allocation; CP-SAT has what the two leave.
-_JOINT_IMPROVE_SHARE = 0.3
+#: one within the allocation; CP-SAT has what the two leave.  Below 0.25 it
+#: costs joint plans: 0.2 lengthened problem_6 with 2 AUVs by 1.4 %.
+_JOINT_IMPROVE_SHARE = 0.25
+
+#: Share of the planned seconds of which the routing relaxation's
+#: deterministic budget is :data:`RELAXATION_SHARE` (at most
+#: :data:`RELAXATION_MAX`).
+_RELAXATION_BASE = 0.5
 
 #: Seconds one unit of the improvement stage's work takes
 #: (:attr:`~cpfleet.planning.improve.ImproveResult.work`), an upper estimate:
@@ -885,7 +893,7 @@ def solve(
 
     # bound: the routing relaxation, a deterministic search, before the
     # improvement stage so that its target is the stronger bound
-    relaxation_limit = min(RELAXATION_SHARE * (1 - _IMPROVE_SHARE) * planned, RELAXATION_MAX)
+    relaxation_limit = min(RELAXATION_SHARE * _RELAXATION_BASE * planned, RELAXATION_MAX)
     relaxation = None
     if "bound" in stages and not stop_requested() and instance.group_count:
         relaxation = allowed_relaxation(instance, allowed, time_limit=relaxation_limit, seed=seed)

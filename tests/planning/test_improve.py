@@ -287,6 +287,27 @@ def test_two_workers_are_reproducible_and_no_worse_than_one(single: Case) -> Non
     _assert_valid(single, two[0])
 
 
+def test_a_round_ended_by_patience_restarts_while_work_is_left(single: Case) -> None:
+    def run(max_work: int | None) -> ImproveResult:
+        return improve_schedule(
+            single.instance, single.start, allowed=single.allocation.allowed(), seed=2,
+            iterations=10**6, params=ImproveParameters(patience=40, max_work=max_work),
+        )  # fmt: skip
+
+    alone = run(None)  # round 0 only: patience ends the search
+    assert alone.rounds == 1
+    budget = 20 * alone.work
+    first, again = run(budget), run(budget)
+    assert first.rounds > 1
+    assert first.work >= 0.9 * budget  # restarts until a tenth is left
+    assert (first.makespan, first.rounds, first.trace) == (again.makespan, again.rounds, again.trace)
+    assert _routes(first.schedule) == _routes(again.schedule)
+    assert first.makespan <= alone.makespan  # round 0 is the run without restarts
+    assert first.iterations > alone.iterations
+    assert all(b[1] < a[1] and b[0] > a[0] for a, b in zip(first.trace, first.trace[1:]))
+    _assert_valid(single, first)
+
+
 def test_a_script_without_a_main_guard_runs_several_chains(tmp_path: Path) -> None:
     # the other chains run in fresh interpreters, not multiprocessing children
     # that import the caller's main module again

@@ -136,7 +136,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Collection, Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from fractions import Fraction
 from pathlib import Path
 from types import MappingProxyType
@@ -209,8 +209,11 @@ class ImproveParameters:
         Station plans remembered per chain (visit orders seen again are not
         re-planned).
     patience
-        Stop a chain after this many iterations without a new best (``None``:
-        never); counted in iterations, so the stop is reproducible.
+        End a round of a chain after this many iterations without a new best
+        (``None``: never); counted in iterations, so the stop is
+        reproducible.  With ``max_work``, a chain whose round ended so while
+        a tenth of the work or more is left restarts from the start
+        schedule with a new seed (another round), until the work is spent.
     target
         Stop a chain once its best makespan (seconds) is at most this, e.g. a
         proven lower bound (``None``: never).
@@ -293,6 +296,9 @@ class ImproveResult:
         ``(iteration, best makespan)`` at the start and at every new best.
     chain, chains
         The winning chain and how many ran to the end.
+    rounds
+        Rounds the winning chain ran (restarts after ``patience`` while work
+        was left, see :class:`ImproveParameters`).
     failures
         Why chains in other processes failed (their outcomes are left out;
         the result is then not the one ``workers`` promises).
@@ -312,6 +318,7 @@ class ImproveResult:
     work: int = 0
     chain: int = 0
     chains: int = 1
+    rounds: int = 1
     failures: tuple[str, ...] = ()
     stopped: bool = False
     seconds: float = 0.0
@@ -565,6 +572,7 @@ class _ChainOutcome:
     trace: tuple[tuple[int, int], ...]
     stopped: bool
     work: int = 0
+    rounds: int = 1
 
 
 class _Chain:
@@ -1152,8 +1160,8 @@ def run_chain(
     does not pickle; it is compiled again here.
     """
     instance = compile_instance(Mission(**mission), *energy)
-    chain = _Chain(instance, routes, start_makespan, allowed, seed, params)
-    return chain.run(iterations, should_stop)
+    return _run_rounds(instance, routes, start_makespan, allowed, seed, params, iterations,
+                       should_stop)  # fmt: skip
 
 
 def _chain_seed(seed: int, chain: int) -> int:
@@ -1161,6 +1169,97 @@ def _chain_seed(seed: int, chain: int) -> int:
         return seed
     state = np.random.SeedSequence([seed & 0xFFFFFFFF, chain]).generate_state(2)
     return int(state[0]) << 32 | int(state[1])
+
+
+#: A chain restarts (another round) only while this share of its work is left.
+_RESTART_SHARE = 0.1
+
+
+def _round_seed(seed: int, round_: int) -> int:
+    if round_ == 0:
+        return seed
+    state = np.random.SeedSequence([seed & 0xFFFFFFFFFFFFFFFF, 0x5EED, round_]).generate_state(2)
+    return int(state[0]) << 32 | int(state[1])
+
+
+def _run_rounds(
+    instance: PlanningInstance,
+    routes: Mapping[str, Sequence[Step]],
+    start_makespan: int,
+    allowed: Mapping[str, Collection[int]] | None,
+    seed: int,
+    params: ImproveParameters,
+    iterations: int,
+    should_stop: Callable[[], bool] | None,
+    on_best: Callable[[int, int], None] | None = None,
+) -> _ChainOutcome:
+    """One chain's search: rounds of ALNS from the start schedule until the work is spent.
+
+    Round 0 is the chain with ``seed``.  A round that ends by ``patience``
+    (not by the work budget, the target, ``should_stop`` or the iteration
+    count) while at least :data:`_RESTART_SHARE` of the work is left starts another from the
+    start schedule with a seed derived from ``(seed, round)`` and the work
+    left, so that the budget is spent on independent restarts rather than
+    left over.  The outcome is the best round's (ties to the earliest), with
+    the iterations, evaluations and work of all rounds and a trace of the
+    chain's new bests over its cumulated iterations; ``on_best`` hears only
+    those.
+    """
+    done = evaluations = work = 0
+    best: _ChainOutcome | None = None
+    trace: list[tuple[int, int]] = []
+    round_ = 0
+    while True:
+        offset = done
+        floor = start_makespan if best is None else best.makespan
+
+        floor_now = [floor]
+
+        def heard(
+            iteration: int, makespan: int, offset: int = offset, floor_now: list[int] = floor_now
+        ) -> None:
+            if on_best is not None and makespan < floor_now[0]:
+                floor_now[0] = makespan
+                on_best(offset + iteration, makespan)
+
+        left = None if params.max_work is None else params.max_work - work
+        chain = _Chain(
+            instance, routes, start_makespan, allowed, _round_seed(seed, round_),
+            replace(params, max_work=left),
+        )  # fmt: skip
+        outcome = chain.run(iterations - done, should_stop, heard if on_best else None)
+        done += outcome.iterations
+        evaluations += outcome.evaluations
+        work += outcome.work
+        for it, makespan in outcome.trace:
+            if not trace or makespan < trace[-1][1]:
+                trace.append((offset + it, makespan))
+        if best is None or outcome.makespan < best.makespan:
+            best = outcome
+        patience_ended = (
+            params.patience is not None
+            and outcome.iterations < iterations - offset
+            and not outcome.stopped
+            and (left is None or outcome.work < left)
+            and (params.target is None or best.makespan > math.floor(params.target * 1000))
+        )
+        if (
+            not patience_ended
+            or params.max_work is None
+            or params.max_work - work < params.max_work * _RESTART_SHARE
+            or done >= iterations
+        ):
+            break
+        round_ += 1
+    return replace(
+        best,
+        iterations=done,
+        evaluations=evaluations,
+        trace=tuple(trace),
+        stopped=outcome.stopped,
+        work=work,
+        rounds=round_ + 1,
+    )
 
 
 class _ChainProcess:
@@ -1269,8 +1368,19 @@ def _run_chains(
         def stop_here() -> bool:
             return should_stop is not None and should_stop()
 
-        here = _Chain(instance, routes, start_makespan, allowed, seed, params)
-        outcomes = [here.run(iterations, stop_here, on_best)]
+        outcomes = [
+            _run_rounds(
+                instance,
+                routes,
+                start_makespan,
+                allowed,
+                seed,
+                params,
+                iterations,
+                stop_here,
+                on_best,
+            )
+        ]
         while not all(child.done() for child in children):
             if should_stop is not None and should_stop():
                 for child in children:
@@ -1368,8 +1478,11 @@ def improve_schedule(
             callback(iteration, Fraction(makespan_ms) * _GRID)
 
     if workers == 1 or iterations == 0:
-        chain = _Chain(instance, routes, start_ms, allowed_t, seed, params)
-        outcomes = [chain.run(iterations, should_stop, report)]
+        outcomes = [
+            _run_rounds(
+                instance, routes, start_ms, allowed_t, seed, params, iterations, should_stop, report
+            )
+        ]
         failures: list[str] = []
     else:
         outcomes, failures = _run_chains(
@@ -1409,6 +1522,7 @@ def improve_schedule(
         work=outcome.work,
         chain=winner,
         chains=len(outcomes),
+        rounds=outcome.rounds,
         failures=tuple(failures),
         stopped=any(o.stopped for o in outcomes),
         seconds=time.perf_counter() - t0,
