@@ -300,11 +300,17 @@ def test_a_round_ended_by_patience_restarts_while_work_is_left(single: Case) -> 
     first, again = run(budget), run(budget)
     assert first.rounds > 1
     assert first.work >= 0.9 * budget  # restarts until a tenth is left
-    assert (first.makespan, first.rounds, first.trace) == (again.makespan, again.rounds, again.trace)
+    assert (first.makespan, first.rounds, first.trace) == (
+        again.makespan,
+        again.rounds,
+        again.trace,
+    )
     assert _routes(first.schedule) == _routes(again.schedule)
     assert first.makespan <= alone.makespan  # round 0 is the run without restarts
     assert first.iterations > alone.iterations
-    assert all(b[1] < a[1] and b[0] > a[0] for a, b in zip(first.trace, first.trace[1:]))
+    assert all(
+        b[1] < a[1] and b[0] > a[0] for a, b in zip(first.trace, first.trace[1:], strict=False)
+    )
     _assert_valid(single, first)
 
 
