@@ -415,6 +415,11 @@ _IMPROVE_PATIENCE = 5000
 _DETERMINISTIC_TIME_PER_SECOND = 0.15
 
 
+def _as_sets(allowed: Mapping[str, Collection[int]]) -> dict[str, frozenset[int]]:
+    """``allowed`` with every AUV's groups as a set (AUVs with none left out)."""
+    return {a: frozenset(g) for a, g in allowed.items() if g}
+
+
 def improve_work(seconds: float) -> int:
     r"""An improvement search's work budget for ``seconds`` of its share.
 
@@ -905,12 +910,17 @@ def solve(
     # amount of work (reproducible), stopped early only at the deadline.
     # In joint mode a search within the goal allocation comes first, from the
     # same start: the one ga mode runs, so that joint mode keeps its plan;
-    # then one across the AUVs in its own, smaller share.
+    # then one across the AUVs in its own, smaller share, unless no group
+    # may move (one AUV): it would repeat the first, and CP-SAT keeps ga
+    # mode's share.
     searched = 0.0  # the shares of the planned seconds the searches were given
     if "improve" in stages and heuristic_schedule is not None and not stop_requested():
         searches = [(allowed, _IMPROVE_SHARE)]
         if mode != "ga":
-            searches = [(allocation.allowed(), _IMPROVE_SHARE), (allowed, _JOINT_IMPROVE_SHARE)]
+            within = allocation.allowed()
+            searches = [(within, _IMPROVE_SHARE)]
+            if _as_sets(within) != _as_sets(allowed):
+                searches.append((allowed, _JOINT_IMPROVE_SHARE))
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
         for search_allowed, share in searches:

@@ -9,6 +9,7 @@ bound the stages, as on an idle machine; no test asserts a wall-clock time.
 from __future__ import annotations
 
 import importlib
+from typing import Any
 
 import pytest
 
@@ -113,3 +114,28 @@ def test_joint_mode_is_never_worse_than_ga_mode(monkeypatch: pytest.MonkeyPatch)
     assert joint.makespan_exact <= ga.makespan_exact
     assert joint.plan_valid is True and joint.mode == "joint"
     assert joint.lower_bound <= joint.makespan_exact
+
+
+def test_joint_mode_with_one_auv_is_ga_mode(monkeypatch: pytest.MonkeyPatch) -> None:
+    # no group can move: joint mode runs ga mode's search only, so CP-SAT keeps
+    # ga mode's share and the plan is ga mode's (before, the repeated search
+    # took CP-SAT's seconds: problem_2 with 1 AUV, 30 s, 30 513 s in ga and
+    # 30 551 s in joint)
+    monkeypatch.setattr(importlib.import_module("cpfleet.budget"), "time", _FrozenTime())
+    pipeline = importlib.import_module("cpfleet.pipeline")
+    searches: list[str] = []
+    real = pipeline.improve_schedule
+
+    def counted(*args: Any, **kwargs: Any) -> Any:
+        searches.append("search")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "improve_schedule", counted)
+    mission = load_preset("problem_1", 1)
+    ga = solve(mission, mode="ga", time_limit=6, seed=0, workers=1, energy_model="domain")
+    assert searches == ["search"]
+    joint = solve(mission, mode="joint", time_limit=6, seed=0, workers=1, energy_model="domain")
+    assert searches == ["search", "search"]  # one each
+    assert joint.makespan_exact == ga.makespan_exact
+    assert joint.plan == ga.plan
+    assert joint.plan_valid is True and joint.mode == "joint"

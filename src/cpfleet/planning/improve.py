@@ -83,6 +83,16 @@ Acceptance
     from the best solution.  Nothing depends on the budget itself, so a run
     with budget ``n`` is the first ``n`` iterations of any longer run with the
     same seed: more budget never gives a worse schedule.
+Rounds
+    With a work budget (``max_work``) and ``patience``, a chain whose search
+    goes ``patience`` iterations without a new best while a tenth of its work
+    or more is left starts again from the start schedule, with a seed derived
+    from ``(seed, round)`` and the work left: independent restarts, the best
+    round winning.  Measured on problem_1 with one AUV (30 s solve, 2
+    workers): the first round stops at a third of the work, and the third
+    round's plan is 0.5 % shorter (24 256 to 24 123 s).  Each round is a prefix
+    of the same round under a larger budget, so more budget is still never
+    worse.
 Adaptive weights
     Destroy and repair operators are drawn by roulette wheel on their weights;
     a pair scores 33 for a new best, 9 for an improvement of the current
