@@ -88,9 +88,10 @@ Rounds
     goes ``patience`` iterations without a new best while a tenth of its work
     or more is left starts again from the start schedule, with a seed derived
     from ``(seed, round)`` and the work left: independent restarts, the best
-    round winning.  Measured on problem_1 with one AUV (30 s solve, 2
-    workers): the first round stops at a third of the work, and the third
-    round's plan is 0.5 % shorter (24 256 to 24 123 s).  Each round is a prefix
+    round winning.  Measured on problem_1 with one AUV (30 s solve, one
+    worker): each of four rounds stops after about a quarter of the work,
+    and the third one's plan is 1.0 % shorter than the first's (24 361 to
+    24 123 s).  Each round is a prefix
     of the same round under a larger budget, so more budget is still never
     worse.
 Adaptive weights
