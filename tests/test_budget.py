@@ -10,7 +10,7 @@ import pytest
 from ortools.sat.python import cp_model
 
 from cpfleet.budget import Budget
-from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
+from cpfleet.solvers.ortools.cpsat import BACKSTOP_FACTOR, new_solver, run_solver
 from cpfleet.stopping import StopRequest, stop_on_signals, stop_requested
 
 
@@ -109,3 +109,12 @@ def test_solve_counts_its_limit_from_started(monkeypatch: pytest.MonkeyPatch) ->
 def test_budget_rejects_a_bad_limit() -> None:
     with pytest.raises(ValueError, match="time_limit"):
         Budget(0.0)
+
+
+def test_a_deterministic_search_ends_by_its_work_before_its_backstop() -> None:
+    # the backstop is wide, so that on a slow moment the deterministic budget
+    # still ends the search (and the bound or plan stays the same)
+    solver = new_solver(1.5, seed=0, workers=2, deterministic=True)
+    assert solver.parameters.num_workers == 1
+    assert solver.parameters.max_deterministic_time == 1.5
+    assert solver.parameters.max_time_in_seconds == BACKSTOP_FACTOR * 1.5 + 1

@@ -26,10 +26,19 @@ from ortools.sat.python import cp_model
 
 from cpfleet.stopping import active_request
 
-__all__ = ["POLL_SECONDS", "new_solver", "run_solver"]
+__all__ = ["BACKSTOP_FACTOR", "POLL_SECONDS", "new_solver", "run_solver"]
 
 #: How often a waiting caller looks at the stop request (seconds).
 POLL_SECONDS = 0.05
+
+
+#: Wall-clock seconds a deterministic search may take per deterministic
+#: second before its backstop stops it.  Well above what a slow moment needs
+#: (the routing relaxation of problem_4 with 3 AUVs took 4.2 s, its model
+#: built, for a 1.4 s deterministic budget on this kind of machine; the
+#: factor was 3), so that the deterministic budget, not the machine's speed,
+#: ends the search; the solve's deadline still caps it (:func:`run_solver`).
+BACKSTOP_FACTOR = 10
 
 
 def new_solver(
@@ -51,7 +60,8 @@ def new_solver(
         Search workers (ignored, 1, when ``deterministic``).
     deterministic
         Count ``budget`` in CP-SAT's deterministic time on one worker, with a
-        wall-clock backstop of ``3 * budget + 1`` s.
+        wall-clock backstop of :data:`BACKSTOP_FACTOR` ``* budget + 1`` s
+        (:func:`run_solver` caps it further at the solve's deadline).
     """
     solver = cp_model.CpSolver()
     p = solver.parameters
@@ -61,7 +71,7 @@ def new_solver(
     if deterministic:
         p.num_workers = 1
         p.max_deterministic_time = budget
-        p.max_time_in_seconds = 3 * budget + 1
+        p.max_time_in_seconds = BACKSTOP_FACTOR * budget + 1
     else:
         p.num_workers = workers
         p.max_time_in_seconds = budget

@@ -37,9 +37,10 @@ Determinism
 -----------
 With ``deterministic=True`` CP-SAT runs one worker and the time limit is
 counted in CP-SAT's *deterministic* time, so two runs with the same seed give
-the same schedule; a wall-clock backstop of three times the limit guards
-against a slow machine (see :func:`~cpfleet.solvers.ortools.cpsat.new_solver`
-for why the interleaved multi-worker search is not used).
+the same schedule; a wall-clock backstop of ten times the limit guards
+against a stalled search, and the solve's deadline caps it (see
+:func:`~cpfleet.solvers.ortools.cpsat.new_solver` for why the interleaved
+multi-worker search is not used).
 """
 
 from __future__ import annotations
