@@ -1175,11 +1175,14 @@ def run_chain(
                        should_stop)  # fmt: skip
 
 
-def _chain_seed(seed: int, chain: int) -> int:
-    if chain == 0:
-        return seed
-    state = np.random.SeedSequence([seed & 0xFFFFFFFF, chain]).generate_state(2)
+def _spawned_seed(entropy: list[int]) -> int:
+    """A 64-bit seed drawn by :class:`numpy.random.SeedSequence` from ``entropy``."""
+    state = np.random.SeedSequence(entropy).generate_state(2)
     return int(state[0]) << 32 | int(state[1])
+
+
+def _chain_seed(seed: int, chain: int) -> int:
+    return seed if chain == 0 else _spawned_seed([seed & 0xFFFFFFFF, chain])
 
 
 #: A chain restarts (another round) only while this share of its work is left.
@@ -1187,10 +1190,7 @@ _RESTART_SHARE = 0.1
 
 
 def _round_seed(seed: int, round_: int) -> int:
-    if round_ == 0:
-        return seed
-    state = np.random.SeedSequence([seed & 0xFFFFFFFFFFFFFFFF, 0x5EED, round_]).generate_state(2)
-    return int(state[0]) << 32 | int(state[1])
+    return seed if round_ == 0 else _spawned_seed([seed & 0xFFFFFFFFFFFFFFFF, 0x5EED, round_])
 
 
 def _run_rounds(
@@ -1222,15 +1222,14 @@ def _run_rounds(
     round_ = 0
     while True:
         offset = done
-        floor = start_makespan if best is None else best.makespan
-
-        floor_now = [floor]
+        floor_now = [start_makespan if best is None else best.makespan]
 
         def heard(
             iteration: int, makespan: int, offset: int = offset, floor_now: list[int] = floor_now
         ) -> None:
-            if on_best is not None and makespan < floor_now[0]:
+            if makespan < floor_now[0]:  # a new best of the chain, not only of the round
                 floor_now[0] = makespan
+                assert on_best is not None
                 on_best(offset + iteration, makespan)
 
         left = None if params.max_work is None else params.max_work - work
