@@ -66,8 +66,8 @@ from __future__ import annotations
 
 import time
 from bisect import bisect_left
-from collections.abc import Collection, Mapping, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Collection, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 
 from cpfleet.exceptions import CpfleetError
@@ -87,6 +87,7 @@ from cpfleet.stopping import stop_requested
 from cpfleet.vocabulary import Action
 
 __all__ = [
+    "AsvTimetable",
     "HeuristicError",
     "HeuristicResult",
     "RoutePlanner",
@@ -190,6 +191,7 @@ class _Vehicle:
         self._refuel: dict[str, tuple[str, float, float, float] | None] = {}
         self._visit: dict[int, tuple[float, float, float]] = {}
         self._burns: dict[str, tuple[_Burn, ...]] = {}
+        self._parts: dict[str, tuple[float, float]] = {}
 
     def leg(self, a: str, b: str) -> tuple[float, float] | None:
         """``(time, energy)`` of navigating ``a -> b``, ``None`` when impossible."""
@@ -240,6 +242,19 @@ class _Vehicle:
             )
         self._refuel[p] = value
         return value
+
+    def refuel_parts(self, p: str) -> tuple[float, float]:
+        """``(sailing before, refuel action)`` of a refuel from ``p``, in seconds: the ASV
+        must be deployed at the dock when the action starts, after the sailing."""
+        cached = self._parts.get(p)
+        if cached is None:
+            inst = self.instance
+            dock = inst.refuel_dock(self.name, p)
+            assert dock is not None
+            legs = inst.refuel_leg_durations(self.name, p, dock)
+            cached = (float(sum(legs[:-1], Fraction(0))) + _SEP * (len(legs) - 1), float(legs[-1]))
+            self._parts[p] = cached
+        return cached
 
     def burns(self, p: str) -> tuple[_Burn, ...]:
         """Refuels after a pure navigation from ``p``, fastest first (see :class:`_Burn`)."""
@@ -539,6 +554,68 @@ def order_visits(
 # ---------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class AsvTimetable:
+    """The ASV's refuel bookings by the other AUVs, for planning one AUV's refuels.
+
+    The station programme plans one AUV's route alone; with a timetable it
+    also charges each refuel the wait for the ASV that the other AUVs'
+    refuels cause, so that it can place the refuel where the ASV is free.
+    The wait is an estimate (the bookings stay where they are, and the AUV's
+    own earlier refuels are not booked); the exact makespan is the
+    dispatch's.
+
+    A refuel whose action would start at ``t`` at dock ``k`` and last ``r``
+    starts at the first
+
+    .. math:: s = \\max(t, f_p + \\sigma(k_p, k), \\rho_k)
+
+    over the gaps between consecutive bookings ``p`` and ``q`` (before the
+    first one, the ASV is at its start, free at 0) that fits before ``q``:
+    ``s + r + \\epsilon + \\sigma(k, k_q) <= s_q``, and when ``q`` is at
+    ``k`` as well, ``s + r + \\epsilon + u <= s_q``; after the last booking
+    it always fits.  ``f_p`` is when the ASV is free after ``p``, ``\\sigma``
+    the ASV's sailing to being deployed (a redeployment at the same dock),
+    ``\\rho_k`` the latest release of dock ``k`` by an earlier booking,
+    ``\\epsilon`` the separation and ``u`` the undocking.  ``s`` grows with
+    ``t``, so an earlier state still dominates a later one.
+
+    Attributes
+    ----------
+    bookings
+        ``(start, free, release, dock)`` per refuel of the other AUVs, by
+        start, in seconds from the mission's start: the action starts at
+        ``start`` with the ASV deployed at ``dock``; the ASV is free at
+        ``free`` and the dock at ``release`` (its AUV has undocked).
+    sail
+        ASV seconds from a dock (``None``: the ASV's start) to being deployed
+        at a dock.
+    undock
+        The undocking's seconds, separation included.
+    """
+
+    bookings: tuple[tuple[float, float, float, str], ...]
+    sail: Callable[[str | None, str], float] = field(compare=False, repr=False)
+    undock: float = field(compare=False, default=0.0)
+
+    def earliest(self, t: float, dock: str, action: float) -> float:
+        """When a refuel action at ``dock`` that could start at ``t`` starts."""
+        at: str | None = None
+        free = 0.0
+        released = 0.0
+        for start, free_q, release_q, dock_q in self.bookings:
+            s = max(t, free + self.sail(at, dock), released)
+            end = s + action + _SEP
+            if end + self.sail(dock, dock_q) <= start and (
+                dock_q != dock or end + self.undock <= start
+            ):
+                return s
+            at, free = dock_q, free_q
+            if dock_q == dock:
+                released = max(released, release_q)
+        return max(t, free + self.sail(at, dock), released)
+
+
 @dataclass(frozen=True, slots=True)
 class _Trail:
     """A route's steps as a persistent linked list (shared prefixes)."""
@@ -677,12 +754,16 @@ class _Outcome:
         States expanded (summed over the gaps the programme went through, in
         every run of it), plus one per :data:`_SCANS_PER_WORK` targets of pure
         navigations scanned: a machine-free measure of its cost.
+    free
+        The first gap where a state may refuel: ``layers[:free + 1]`` hold no
+        refuelled state, so they are the same for any ASV timetable.
     """
 
     route: tuple[tuple[Step, ...], float] | None
     failed: int
     layers: list[list[_State]]
     work: int = 0
+    free: int = 0
 
 
 def _insert_stations(
@@ -706,13 +787,15 @@ def _station_programme(
     vehicle: _Vehicle,
     order: Sequence[VisitOption],
     must_send: bool,
-    resume: tuple[int, list[list[_State]]] | None = None,
+    resume: tuple[int, list[list[_State]], int] | None = None,
     fallback: bool = True,
+    asv: AsvTimetable | None = None,
 ) -> _Outcome:
     """The dynamic programme of :func:`_insert_stations`, with its failure point.
 
-    ``resume = (k, layers)`` starts at gap ``k`` from ``layers[k]``, the
-    layers of an order with the same first ``k`` visits.
+    ``resume = (k, layers, free)`` starts at gap ``k`` from ``layers[k]``,
+    the layers of an order with the same first ``k`` visits (their outcome's
+    ``free``), planned against the same timetable unless ``k <= free``.
 
     Pure navigations come in only when no route fits without them, and then
     in two widening tries from the start (when ``fallback`` holds): a refuel
@@ -720,14 +803,16 @@ def _station_programme(
     every state too full to refuel (an earlier burn may be what avoids a later
     dead end).  So an order with a route that needs none gets that route.
     A route found so comes without layers (nothing resumes from it, so
-    resuming never changes a result).
+    resuming never changes a result).  With ``asv``, each refuel also waits
+    for the ASV as the timetable has it (the layers then hold for that
+    timetable only).
     """
-    outcome = _programme(instance, vehicle, order, must_send, resume, burns=0)
+    outcome = _programme(instance, vehicle, order, must_send, resume, burns=0, asv=asv)
     if outcome.route is not None or not fallback:
         return outcome
     work = outcome.work
     for burns in (1, 2):
-        wider = _programme(instance, vehicle, order, must_send, None, burns=burns)
+        wider = _programme(instance, vehicle, order, must_send, None, burns=burns, asv=asv)
         work += wider.work
         if wider.route is not None:
             return _Outcome(wider.route, wider.failed, [], work)
@@ -739,12 +824,14 @@ def _programme(
     vehicle: _Vehicle,
     order: Sequence[VisitOption],
     must_send: bool,
-    resume: tuple[int, list[list[_State]]] | None,
+    resume: tuple[int, list[list[_State]], int] | None,
     *,
     burns: int,
+    asv: AsvTimetable | None = None,
 ) -> _Outcome:
     """One run of :func:`_station_programme`'s dynamic programme (``burns``: 0 no
-    pure navigations, 1 for states that cannot go on, 2 for every state)."""
+    pure navigations, 1 for states that cannot go on, 2 for every state;
+    ``asv``: the other AUVs' bookings of the ASV, which refuels wait for)."""
     windows = _windows(vehicle, order)
     if isinstance(windows, int):
         return _Outcome(None, windows, [])
@@ -765,6 +852,13 @@ def _programme(
 
     def spent() -> int:
         return work + scanned[0] // _SCANS_PER_WORK
+
+    def asv_wait(pos: str, t: float, dock: str) -> float:
+        """The wait for the ASV of a refuel from ``pos`` that starts at ``t``."""
+        if asv is None:
+            return 0.0
+        before, action = vehicle.refuel_parts(pos)
+        return asv.earliest(t + before, dock, action) - t - before
 
     def refuel(pos: str, e: float) -> tuple[str, float, float] | None:
         info = vehicle.refuel(pos)
@@ -813,12 +907,13 @@ def _programme(
         the fastest refuel per dock after one pure navigation that burns the surplus."""
         out = refuel(pos, st.energy)
         if out is not None:
+            refuelled[0] = min(refuelled[0], gap[0])
             dock, e2, dt = out
             return [
                 (
                     _State(
                         e2,
-                        st.time + dt,
+                        st.time + dt + asv_wait(pos, st.time, dock),
                         st.sent_image,
                         st.sent_sample,
                         st.sent_any,
@@ -832,6 +927,7 @@ def _programme(
         if not burn or (info is not None and e < info[2] - m):
             return []  # too empty: a navigation would only drain more
         found: list[tuple[_State, str]] = []
+        refuelled[0] = min(refuelled[0], gap[0])
         docks: set[str] = set()
         for b in vehicle.burns(pos):
             scanned[0] += 1
@@ -839,9 +935,14 @@ def _programme(
                 continue
             docks.add(b.dock)
             trail = _Trail(_Trail(st.trail, Step.navigate(b.waypoint)), Step.refuel(b.dock))
+            wait = 0.0
+            if asv is not None:
+                info = vehicle.refuel(b.waypoint)
+                assert info is not None
+                wait = asv_wait(b.waypoint, st.time + b.time - info[3], b.dock)
             state = _State(
                 vehicle.after_refuel,
-                st.time + b.time,
+                st.time + b.time + wait,
                 st.sent_image,
                 st.sent_sample,
                 st.sent_any,
@@ -856,6 +957,9 @@ def _programme(
         first = resume[0]
         layers = resume[1][: first + 1]
     layer = layers[first]
+    gap = [first]  # the gap being expanded
+    # the first gap with a refuel option: this run's, or the resumed layers'
+    refuelled = [n if resume is None or first <= resume[2] else resume[2]]
     positions = [vehicle.start] + [o.waypoint for o in order]
     inspected_before = [False] * (n + 1)
     entered: set[str] = set()
@@ -879,6 +983,7 @@ def _programme(
 
     for k in range(first, n + 1):
         here = positions[k]
+        gap[0] = k
         expanded: list[tuple[_State, str]] = []
         work += len(layer)
         for s in layer:
@@ -916,9 +1021,9 @@ def _programme(
         if k == n:
             finals = [st for st, _ in expanded if st.sent_any or not must_send]
             if not finals:
-                return _Outcome(None, n, layers, spent())
+                return _Outcome(None, n, layers, spent(), refuelled[0])
             best = min(finals, key=lambda st: st.time)
-            return _Outcome((_unwind(best.trail), best.time), -1, layers, spent())
+            return _Outcome((_unwind(best.trail), best.time), -1, layers, spent(), refuelled[0])
 
         nxt = order[k]
         target = nxt.waypoint
@@ -952,7 +1057,7 @@ def _programme(
             ss = st.sent_sample and not nxt.sample_units
             new_states.append(_State(e, t, si, ss, st.sent_any, _Trail(st.trail, goal_step)))
         if not new_states:
-            return _Outcome(None, k, layers, spent())
+            return _Outcome(None, k, layers, spent(), refuelled[0])
         by_flags: dict[tuple[bool, bool, bool], list[_State]] = {}
         for st in new_states:
             by_flags.setdefault((st.sent_image, st.sent_sample, st.sent_any), []).append(st)
@@ -1016,7 +1121,7 @@ def _reorder(
         for at, trial in [(k, t) for t in trials] + postponed:
             if trial[0].waypoint == vehicle.start and trial[0].must_navigate_in:
                 continue
-            resume = (at, outcome.layers) if len(outcome.layers) > at else None
+            resume = (at, outcome.layers, outcome.free) if len(outcome.layers) > at else None
             result = _station_programme(instance, vehicle, trial, must_send, resume)
             search.programmes += 1
             if result.route is not None:
@@ -1483,6 +1588,9 @@ class StationPlan:
     work
         States the programme expanded for it and targets of pure navigations
         it scanned (a machine-free cost).
+    timetable
+        The other AUVs' bookings of the ASV it was planned against (``None``:
+        none); ``estimate`` includes the waits it predicts.
     """
 
     groups: tuple[int, ...]
@@ -1492,10 +1600,20 @@ class StationPlan:
     failed: int
     _layers: list[list[_State]]
     work: int = 0
+    timetable: AsvTimetable | None = None
+    _free: int = 0
 
     def resumable(self, shared: int) -> bool:
         """Whether an order sharing its first ``shared`` visits with this one can resume."""
         return 0 < shared < len(self._layers)
+
+    def resume_gap(self, shared: int, timetable: AsvTimetable | None) -> int:
+        """The gap an order sharing its first ``shared`` visits resumes at when planned
+        against ``timetable`` (0: from the start): another timetable resumes
+        only before the first gap where a state may refuel."""
+        if timetable != self.timetable:
+            shared = min(shared, self._free)
+        return shared if self.resumable(shared) else 0
 
 
 class RoutePlanner:
@@ -1548,6 +1666,8 @@ class RoutePlanner:
         *,
         resume: StationPlan | None = None,
         shared: int = 0,
+        asv: AsvTimetable | None = None,
+        fallback: bool | None = None,
     ) -> StationPlan:
         """Insert the refuel and transmission steps into the visit order ``groups``.
 
@@ -1560,7 +1680,13 @@ class RoutePlanner:
         resume, shared
             A plan of an order with the same first ``shared`` visits (and the
             same ``must_send``): the programme restarts from its states at
-            that gap instead of from the AUV's start (same result, less work).
+            that gap instead of from the AUV's start (same result, less work);
+            only a plan made against the same timetable resumes.
+        asv
+            The other AUVs' bookings of the ASV: each refuel waits for the ASV
+            as they leave it free (``None``: no waits).
+        fallback
+            Overrides the planner's ``fallback`` for this order.
 
         Returns
         -------
@@ -1572,16 +1698,31 @@ class RoutePlanner:
         if (
             resume is not None
             and resume.must_send == must_send
-            and resume.resumable(shared)
             and resume.groups[:shared] == tuple(groups[:shared])
         ):
-            restart = (shared, resume._layers)
+            at = resume.resume_gap(shared, asv)
+            if at:
+                restart = (at, resume._layers, resume._free)
         outcome = _station_programme(
-            self.instance, self._vehicle, order, must_send, restart, self.fallback
+            self.instance,
+            self._vehicle,
+            order,
+            must_send,
+            restart,
+            self.fallback if fallback is None else fallback,
+            asv,
         )
         steps, estimate = outcome.route if outcome.route is not None else (None, float("inf"))
         return StationPlan(
-            tuple(groups), must_send, steps, estimate, outcome.failed, outcome.layers, outcome.work
+            tuple(groups),
+            must_send,
+            steps,
+            estimate,
+            outcome.failed,
+            outcome.layers,
+            outcome.work,
+            asv,
+            outcome.free,
         )
 
     def improve_order(self, groups: Sequence[int]) -> list[int]:

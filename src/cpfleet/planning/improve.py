@@ -157,7 +157,7 @@ import numpy as np
 
 from cpfleet.mission import Mission
 from cpfleet.planning.export import ScheduleError, export_schedule, round_duration
-from cpfleet.planning.heuristic import RoutePlanner, StationPlan
+from cpfleet.planning.heuristic import AsvTimetable, RoutePlanner, StationPlan
 from cpfleet.planning.instance import (
     SEPARATION,
     PlanningInstance,
@@ -216,6 +216,10 @@ class ImproveParameters:
         insertion's cost, next to the amount it lengthens the longest route.
     local_search
         Improve each new best by 2-opt / or-opt (see the module docstring).
+    asv_timetable
+        With several AUVs that refuel, plan each changed route's refuels
+        around the ASV's bookings by the other AUVs in the current solution
+        (see "Stations" in the module docstring).
     cache_size
         Station plans remembered per chain (visit orders seen again are not
         re-planned).
@@ -247,6 +251,7 @@ class ImproveParameters:
     noise: float = 0.1
     travel_weight: float = 0.25
     local_search: bool = False
+    asv_timetable: bool = True
     cache_size: int = 4096
     patience: int | None = None
     target: float | None = None
@@ -350,6 +355,9 @@ class ImproveResult:
 #   kind 2: a refuel of ``advance`` ms served by the ASV at ``dock``, then the
 #           undock (``extra`` ms including its separation).
 _Item = tuple[int, int, int, str]
+# A refuel as the dispatch served it, in ms: (AUV index, AUV ready, start, ASV free,
+# dock released, dock); the AUV waited for the ASV or the dock when start > ready.
+_Booking = tuple[int, int, int, int, int, str]
 
 
 #: Work units an iteration costs per visit beyond its station programmes (the
@@ -474,8 +482,15 @@ class _Clock:
             out.append((0, run, 0, ""))
         return out
 
-    def dispatch(self, timelines: Sequence[list[_Item]]) -> tuple[int, list[int]]:
-        """``(makespan, end per AUV)`` in ms of the timelines (in fleet order)."""
+    def dispatch(
+        self, timelines: Sequence[list[_Item]], bookings: list[_Booking] | None = None
+    ) -> tuple[int, list[int]]:
+        """``(makespan, end per AUV)`` in ms of the timelines (in fleet order).
+
+        With ``bookings``, each refuel is appended to it as ``(AUV index,
+        AUV ready, start, ASV free, dock released, dock)`` (ms), in the ASV's
+        order.
+        """
         n = len(timelines)
         ready = [0] * n
         ptr = [0] * n
@@ -521,9 +536,12 @@ class _Clock:
             else:
                 arrival = asv_free + self.asv_sail(asv_at, dock)
                 start = max(ready[chosen], arrival, release.get(dock, 0))
+                waited = ready[chosen]
                 asv_free = start + advance + _SEP_MS
                 asv_at = dock
                 ready[chosen] = release[dock] = start + advance + _SEP_MS + extra
+                if bookings is not None:
+                    bookings.append((chosen, waited, start, asv_free, ready[chosen], dock))
             ptr[chosen] += 1
         ends = [r - _SEP_MS if timelines[i] else 0 for i, r in enumerate(ready)]
         return max(ends, default=0), ends
@@ -555,6 +573,7 @@ class _Solution:
     makespan: int
     ends: list[int]
     cost: float = 0.0
+    bookings: tuple[_Booking, ...] = ()
 
 
 @dataclass
@@ -610,7 +629,10 @@ class _Chain:
         self.planners = {a: RoutePlanner(instance, a, fallback=wide) for a in self.names}
         self.evaluations = 0
         self.work = 0
-        self.cache: dict[tuple[str, tuple[int, ...], bool], tuple[tuple[Step, ...] | None, float]]
+        self.cache: dict[
+            tuple[str, tuple[int, ...], bool, AsvTimetable | None],
+            tuple[tuple[Step, ...] | None, float],
+        ]
         self.cache = {}
         self.verified: set[tuple[str, tuple[Step, ...]]] = set()
         self.seen: set[tuple[tuple[int, ...], ...]] = set()
@@ -640,8 +662,14 @@ class _Chain:
             None,
         )
         must = {a: needs and a == first_sender for a in self.names}
+        # the ASV's timetable for the station programme, with several AUVs
+        self.timetables = (
+            params.asv_timetable and instance.mission.asv is not None and len(self.names) > 1
+        )
+        self._asv_sail: dict[tuple[str | None, str], float] = {}
         timelines = {a: self.clock.items(a, start_routes[a]) for a in self.names}
-        makespan, ends = self.clock.dispatch([timelines[a] for a in self.names])
+        bookings: list[_Booking] | None = [] if self.timetables else None
+        makespan, ends = self.clock.dispatch([timelines[a] for a in self.names], bookings)
         self.current = _Solution(
             orders=orders,
             routes=start_routes,
@@ -650,6 +678,7 @@ class _Chain:
             must=must,
             makespan=makespan,
             ends=ends,
+            bookings=tuple(bookings or ()),
         )
         self.current.cost = self._cost(makespan, ends)
         self.start = self.current
@@ -928,20 +957,59 @@ class _Chain:
 
     # -- evaluation ------------------------------------------------------------
 
+    def _sail(self, frm: str | None, dock: str) -> float:
+        """The ASV's seconds from ``frm`` to being deployed at ``dock`` (as the dispatch)."""
+        key = (frm, dock)
+        v = self._asv_sail.get(key)
+        if v is None:
+            v = self._asv_sail[key] = self.clock.asv_sail(frm, dock) / 1000
+        return v
+
+    def _timetable(self, a: str) -> AsvTimetable | None:
+        """The other AUVs' bookings of the ASV in the current solution (``None``: none)."""
+        if not self.timetables:
+            return None
+        i = self.names.index(a)
+        bookings = tuple(
+            (start / 1000, free / 1000, release / 1000, dock)
+            for j, _, start, free, release, dock in self.current.bookings
+            if j != i
+        )
+        if not bookings:
+            return None
+        return AsvTimetable(bookings, self._sail, self.clock.undock / 1000)
+
     def _plan(
-        self, a: str, order: tuple[int, ...], must: bool
+        self,
+        a: str,
+        order: tuple[int, ...],
+        must: bool,
+        timetable: AsvTimetable | None = None,
+        resume: StationPlan | None = None,
     ) -> tuple[tuple[Step, ...] | None, float, StationPlan | None]:
-        key = (a, order, must)
+        """The route of ``order`` by the station programme (cached), resuming from
+        ``resume`` (a plan of the same order) or the current solution's plan."""
+        key = (a, order, must, timetable)
         hit = self.cache.get(key)
         if hit is not None:
             return hit[0], hit[1], None
-        current = self.current.orders[a]
+        if resume is None:
+            resume = self.current.plans[a]
         shared = 0
-        for x, y in zip(current, order, strict=False):
+        for x, y in zip(resume.groups if resume is not None else (), order, strict=False):
             if x != y:
                 break
             shared += 1
-        plan = self.planners[a].stations(order, must, resume=self.current.plans[a], shared=shared)
+        # around a timetable, no wider search for pure navigations (without
+        # resume layers it costs many times the plain programme)
+        plan = self.planners[a].stations(
+            order,
+            must,
+            resume=resume,
+            shared=shared,
+            asv=timetable,
+            fallback=False if timetable is not None else None,
+        )
         self.evaluations += 1
         self.work += plan.work
         if len(self.cache) >= self.params.cache_size:
@@ -980,11 +1048,45 @@ class _Chain:
                 return None
             _, a, steps, plan = chosen
             routes[a], plans[a], must[a] = steps, plan, True
-        timelines = dict(cur.timelines)
+        out = self._dispatched(orders, routes, plans, must, changed)
+        if self.timetables and any(b[2] > b[1] for b in out.bookings):
+            # a refuel waited for the ASV: the changed routes again, each with
+            # its refuels planned around the other AUVs' bookings (the plain
+            # plans stay the ones later orders resume from)
+            routes = dict(routes)
+            replanned = False
+            for a in changed:
+                timetable = self._timetable(a)
+                if timetable is None:
+                    continue
+                steps, _, _ = self._plan(a, orders[a], must[a], timetable, plans[a])
+                if steps is not None and steps != routes[a]:
+                    routes[a] = steps
+                    replanned = True
+            if replanned:
+                other = self._dispatched(orders, routes, plans, must, changed)
+                if (other.makespan, other.cost) < (out.makespan, out.cost):
+                    out = other
+        return out
+
+    def _dispatched(
+        self,
+        orders: Mapping[str, tuple[int, ...]],
+        routes: dict[str, tuple[Step, ...]],
+        plans: dict[str, StationPlan | None],
+        must: dict[str, bool],
+        changed: Sequence[str],
+    ) -> _Solution:
+        """The solution of ``routes``, timed by the exact dispatch."""
+        timelines = dict(self.current.timelines)
         for a in changed:
             timelines[a] = self.clock.items(a, routes[a])
-        makespan, ends = self.clock.dispatch([timelines[a] for a in self.names])
-        out = _Solution(dict(orders), routes, timelines, plans, must, makespan, ends)
+        bookings: list[_Booking] | None = [] if self.timetables else None
+        makespan, ends = self.clock.dispatch([timelines[a] for a in self.names], bookings)
+        out = _Solution(
+            dict(orders), routes, timelines, plans, must, makespan, ends,
+            bookings=tuple(bookings or ()),
+        )  # fmt: skip
         out.cost = self._cost(makespan, ends)
         return out
 
