@@ -86,18 +86,20 @@ def _solve(
     return out
 
 
-def _read_table(path: Path) -> dict[tuple[str, int, str], dict[str, object]]:
-    """The first code base's figures of each cell of a table printed by this script."""
+def _read_table(path: Path, side: str = "first") -> dict[tuple[str, int, str], dict[str, object]]:
+    """One code base's figures of each cell of a table printed by this script (``side``:
+    the first code base's columns, or the second's, "this tree" when it was printed)."""
     out: dict[tuple[str, int, str], dict[str, object]] = {}
+    at = 1 if side == "first" else 5
     for line in path.read_text().splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) < 5 or not cells[0].startswith("problem_"):
+        if len(cells) < at + 4 or not cells[0].startswith("problem_"):
             continue
         name, robots, _auv, mode = cells[0].split()
         out[(name, int(robots), mode)] = {
-            "makespan": float(cells[1]),
-            "bound": float(cells[2]),
-            "val": cells[4] == "True",
+            "makespan": float(cells[at]),
+            "bound": float(cells[at + 1]),
+            "val": cells[at + 3] == "True",
             "valid": True,
         }
     return out
@@ -132,7 +134,13 @@ def main() -> None:
         "--other-table",
         type=Path,
         help="instead of --other: a table this script printed before, whose first code "
-        "base's columns are read as the other's figures",
+        "base's columns (see --other-side) are read as the other's figures",
+    )
+    parser.add_argument(
+        "--other-side",
+        choices=["first", "second"],
+        default="first",
+        help="with --other-table: read its first code base's columns, or its second's",
     )
     parser.add_argument(
         "--energy-model",
@@ -158,7 +166,7 @@ def main() -> None:
     args = parser.parse_args()
     if (args.other is None) == (args.other_table is None):
         parser.error("give one of --other and --other-table")
-    table = _read_table(args.other_table) if args.other_table is not None else {}
+    table = _read_table(args.other_table, args.other_side) if args.other_table is not None else {}
     print(describe())
     print(
         f"time limit {args.time_limit} s, workers {args.workers}, seed 0, "
@@ -204,8 +212,11 @@ def main() -> None:
                 f"{mode}: median gap {statistics.median(gaps):.1%}, worst {max(gaps):.1%} "
                 f"(this tree, {len(gaps)} cells)"
             )
+    # a table's makespans are rounded to the second: compare as rounded then
+    as_read = round if args.other_table is not None else float
     better = sum(
-        float(str(n["makespan"])) <= float(str(o["makespan"])) + 1e-6 for o, n in rows.values()
+        as_read(float(str(n["makespan"]))) <= float(str(o["makespan"])) + 1e-6
+        for o, n in rows.values()
     )
     print(f"this tree at least as short as {args.other_name} in {better} of {len(rows)} cells")
     worse = [

@@ -63,6 +63,17 @@ Stations
     the states of the unchanged prefix of the order; the wider search for pure
     navigations only when the start schedule has one).  An order the programme cannot serve
     (energy, storage) is rejected.
+ASV timetable
+    The programme plans one route alone, so with several AUVs it may put a
+    refuel where the ASV is serving another AUV, and the dispatch then makes
+    one of them wait.  When a candidate's dispatch has a refuel that waited
+    for the ASV (or its dock), each changed route is planned once more
+    against the other AUVs' bookings of the ASV in the current solution
+    (:class:`~cpfleet.planning.heuristic.AsvTimetable`: each refuel charged
+    the wait the bookings cause), without pure navigations, resuming from
+    the plain plan's states before its first possible refuel; the better of
+    the two candidates by the exact dispatch is kept.  Measured on problem_1
+    with 2 AUVs in ga mode (16 s of work, one chain): 12 871 to 12 671 s.
 Evaluation
     The objective is the exact makespan of the exported plan: an integer
     millisecond replica of :func:`~cpfleet.planning.export.export_schedule`'s
