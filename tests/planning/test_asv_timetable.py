@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from cpfleet.planning.allocation import allocate
+from cpfleet.planning.export import export_schedule
 from cpfleet.planning.heuristic import AsvTimetable, RoutePlanner, construct_schedule
 from cpfleet.planning.improve import (
     ImproveParameters,
@@ -189,3 +190,27 @@ def test_the_search_with_timetables_is_reproducible_valid_and_never_worse(
     assert runs[0].schedule.routes == runs[1].schedule.routes
     assert runs[0].makespan <= runs[0].start_makespan
     assert schedule_makespan_ms(instance, runs[0].schedule) == runs[0].makespan * 1000
+
+
+def test_the_start_is_coordinated_before_the_first_iteration(
+    fleet: tuple[PlanningInstance, Schedule],
+) -> None:
+    """problem_2 with 2 AUVs: the start's refuels wait for the ASV; planning each
+    route around the other's bookings shortens it at iteration 0."""
+    instance, start = fleet
+    allowed = allocate(instance, seed=0).allowed()
+    on, off = (
+        improve_schedule(
+            instance,
+            start,
+            allowed=allowed,
+            iterations=1,
+            params=ImproveParameters(asv_timetable=flag),
+        )
+        for flag in (True, False)
+    )
+    assert on.start_makespan == off.start_makespan
+    at_zero = [m for it, m in on.trace if it == 0]
+    assert len(at_zero) == 2 and at_zero[1] < on.start_makespan
+    assert [m for it, m in off.trace if it == 0] == [off.start_makespan]
+    assert export_schedule(instance, on.schedule).makespan == on.makespan

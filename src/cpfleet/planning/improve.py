@@ -72,8 +72,10 @@ ASV timetable
     (:class:`~cpfleet.planning.heuristic.AsvTimetable`: each refuel charged
     the wait the bookings cause), without pure navigations, resuming from
     the plain plan's states before its first possible refuel; the better of
-    the two candidates by the exact dispatch is kept.  Measured on problem_1
-    with 2 AUVs in ga mode (16 s of work, one chain): 12 871 to 12 671 s.
+    the two candidates by the exact dispatch is kept.  Before the first
+    iteration each route of the start is planned so once, in fleet order
+    (kept when the dispatch is shorter).  Measured on problem_1 with 2 AUVs
+    in ga mode (16 s of work, one chain): 12 871 to 12 671 s.
 Evaluation
     The objective is the exact makespan of the exported plan: an integer
     millisecond replica of :func:`~cpfleet.planning.export.export_schedule`'s
@@ -1157,6 +1159,8 @@ class _Chain:
         on_best: Callable[[int, int], None] | None = None,
     ) -> _ChainOutcome:
         p = self.params
+        if self.timetables and self.visits:
+            self._coordinate()
         base = float(self.best_key[0])
         t0 = p.start_temperature * base / math.log(2)
         t1 = p.end_temperature * base / math.log(2)
@@ -1226,6 +1230,24 @@ class _Chain:
             stopped=stopped,
             work=self.work,
         )
+
+    def _coordinate(self) -> None:
+        """Each route of the start again, in fleet order, with its refuels planned
+        around the other AUVs' bookings of the ASV; kept when the dispatch
+        is shorter (see "ASV timetable" in the module docstring)."""
+        for a in self.names:
+            cur = self.current
+            timetable = self._timetable(a)
+            if timetable is None or not cur.orders[a]:
+                continue
+            steps, _, _ = self._plan(a, cur.orders[a], cur.must[a], timetable, cur.plans[a])
+            if steps is None or steps == cur.routes[a]:
+                continue
+            candidate = self._dispatched(
+                cur.orders, {**cur.routes, a: steps}, dict(cur.plans), dict(cur.must), [a]
+            )
+            if candidate.cost < cur.cost:
+                self._offer(candidate, 0.0, 0)
 
     def _local_search(self, iteration: int, auvs: list[str]) -> None:
         """2-opt / or-opt on travel times of the best's routes, evaluated exactly."""
