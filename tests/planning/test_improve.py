@@ -311,6 +311,10 @@ def test_a_round_ended_by_patience_restarts_while_work_is_left(single: Case) -> 
     assert all(
         b[1] < a[1] and b[0] > a[0] for a, b in zip(first.trace, first.trace[1:], strict=False)
     )
+    # the operators' counts are over every round: one destroy and one repair an iteration
+    destroys = sum(v.used for k, v in first.operators.items() if k.startswith("destroy:"))
+    repairs = sum(v.used for k, v in first.operators.items() if k.startswith("repair:"))
+    assert destroys == repairs == first.iterations
     _assert_valid(single, first)
 
 
@@ -413,3 +417,26 @@ def test_route_planner_resumes_to_the_same_route(single: Case) -> None:
     assert planner.improve_order(order) != [] and sorted(planner.improve_order(order)) == sorted(
         order
     )
+
+
+def test_route_planner_resumes_the_tries_with_pure_navigations() -> None:
+    """problem_6 with 2 AUVs: rexrov1's start route needs pure navigations; an
+    order sharing its first 20 visits resumes the wider tries from their states,
+    to the fresh route, with less work."""
+    case = _case("problem_6", robots=2)
+    inst = case.instance
+    route = case.start.routes["rexrov1"]
+    order = [s.group for s in route if s.group is not None]
+    must = any(s.kind is StepKind.TRANSMIT for s in route)
+    planner = RoutePlanner(inst, "rexrov1")
+    first = planner.stations(order, must)
+    assert first.steps is not None and any(s.kind is StepKind.NAVIGATE for s in first.steps)
+    assert sorted(first._wide) == [1, 2]
+    for shared in (5, 10, 20):
+        changed = order[:shared] + list(reversed(order[shared:]))
+        fresh = RoutePlanner(inst, "rexrov1").stations(changed, must)
+        resumed = planner.stations(changed, must, resume=first, shared=shared)
+        assert (resumed.steps, resumed.estimate) == (fresh.steps, fresh.estimate)
+        assert resumed.work <= fresh.work
+        if fresh._wide:
+            assert resumed.work < fresh.work

@@ -757,6 +757,10 @@ class _Outcome:
     free
         The first gap where a state may refuel: ``layers[:free + 1]`` hold no
         refuelled state, so they are the same for any ASV timetable.
+    wide
+        The layers (and ``free``) of the wider tries with pure navigations
+        that ran, by their ``burns`` (1, 2); like ``layers``, ``wide[b][0][k]``
+        depends on ``order[:k]`` only.
     """
 
     route: tuple[tuple[Step, ...], float] | None
@@ -764,6 +768,7 @@ class _Outcome:
     layers: list[list[_State]]
     work: int = 0
     free: int = 0
+    wide: dict[int, tuple[list[list[_State]], int]] = field(default_factory=dict)
 
 
 def _insert_stations(
@@ -790,6 +795,7 @@ def _station_programme(
     resume: tuple[int, list[list[_State]], int] | None = None,
     fallback: bool = True,
     asv: AsvTimetable | None = None,
+    wide_resume: Mapping[int, tuple[int, list[list[_State]], int]] | None = None,
 ) -> _Outcome:
     """The dynamic programme of :func:`_insert_stations`, with its failure point.
 
@@ -802,21 +808,25 @@ def _station_programme(
     after one for the states that cannot go on to the next visit, then for
     every state too full to refuel (an earlier burn may be what avoids a later
     dead end).  So an order with a route that needs none gets that route.
-    A route found so comes without layers (nothing resumes from it, so
-    resuming never changes a result).  With ``asv``, each refuel also waits
-    for the ASV as the timetable has it (the layers then hold for that
-    timetable only).
+    Each try keeps its own layers (``_Outcome.layers`` are always the first
+    try's), and ``wide_resume[b]`` resumes the try with ``burns = b`` as
+    ``resume`` does the first, so resuming never changes a result.  With
+    ``asv``, each refuel also waits for the ASV as the timetable has it (the
+    layers then hold for that timetable only).
     """
     outcome = _programme(instance, vehicle, order, must_send, resume, burns=0, asv=asv)
     if outcome.route is not None or not fallback:
         return outcome
     work = outcome.work
+    wide: dict[int, tuple[list[list[_State]], int]] = {}
     for burns in (1, 2):
-        wider = _programme(instance, vehicle, order, must_send, None, burns=burns, asv=asv)
+        again = wide_resume.get(burns) if wide_resume is not None else None
+        wider = _programme(instance, vehicle, order, must_send, again, burns=burns, asv=asv)
         work += wider.work
+        wide[burns] = (wider.layers, wider.free)
         if wider.route is not None:
-            return _Outcome(wider.route, wider.failed, [], work)
-    return replace(outcome, work=work)
+            return replace(outcome, route=wider.route, failed=wider.failed, work=work, wide=wide)
+    return replace(outcome, work=work, wide=wide)
 
 
 def _programme(
@@ -1602,6 +1612,7 @@ class StationPlan:
     work: int = 0
     timetable: AsvTimetable | None = None
     _free: int = 0
+    _wide: dict[int, tuple[list[list[_State]], int]] = field(default_factory=dict)
 
     def resumable(self, shared: int) -> bool:
         """Whether an order sharing its first ``shared`` visits with this one can resume."""
@@ -1695,6 +1706,7 @@ class RoutePlanner:
         """
         order = self._options(groups)
         restart = None
+        wide_restart: dict[int, tuple[int, list[list[_State]], int]] = {}
         if (
             resume is not None
             and resume.must_send == must_send
@@ -1703,6 +1715,12 @@ class RoutePlanner:
             at = resume.resume_gap(shared, asv)
             if at:
                 restart = (at, resume._layers, resume._free)
+            if resume.timetable == asv:
+                wide_restart = {
+                    burns: (shared, layers, free)
+                    for burns, (layers, free) in resume._wide.items()
+                    if 0 < shared < len(layers)
+                }
         outcome = _station_programme(
             self.instance,
             self._vehicle,
@@ -1711,6 +1729,7 @@ class RoutePlanner:
             restart,
             self.fallback if fallback is None else fallback,
             asv,
+            wide_restart,
         )
         steps, estimate = outcome.route if outcome.route is not None else (None, float("inf"))
         return StationPlan(
@@ -1723,6 +1742,7 @@ class RoutePlanner:
             outcome.work,
             asv,
             outcome.free,
+            outcome.wide,
         )
 
     def improve_order(self, groups: Sequence[int]) -> list[int]:

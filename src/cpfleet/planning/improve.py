@@ -284,7 +284,7 @@ class OperatorStats:
     improved
         Of these, candidates better than the current solution.
     best
-        Of these, new best solutions.
+        Of these, new best solutions (of their round).
     weight
         Its final weight.
     """
@@ -320,7 +320,8 @@ class ImproveResult:
         seconds grow with.
     operators
         Per operator (``"destroy:<name>"``, ``"repair:<name>"``, and
-        ``"local-search"``), of the winning chain.
+        ``"local-search"``), of the winning chain: counts over all its
+        rounds, the weight at the end of its last round.
     trace
         ``(iteration, best makespan)`` at the start and at every new best.
     chain, chains
@@ -1347,13 +1348,15 @@ def _run_rounds(
     start schedule with a seed derived from ``(seed, round)`` and the work
     left, so that the budget is spent on independent restarts rather than
     left over.  The outcome is the best round's (ties to the earliest), with
-    the iterations, evaluations and work of all rounds and a trace of the
+    the iterations, evaluations, work and operator counts of all rounds (the
+    weights are the last round's) and a trace of the
     chain's new bests over its cumulated iterations; ``on_best`` hears only
     those.
     """
     done = evaluations = work = 0
     best: _ChainOutcome | None = None
     trace: list[tuple[int, int]] = []
+    operators: dict[str, OperatorStats] = {}
     round_ = 0
     while True:
         offset = done
@@ -1376,6 +1379,15 @@ def _run_rounds(
         done += outcome.iterations
         evaluations += outcome.evaluations
         work += outcome.work
+        for name, stats in outcome.operators.items():
+            before = operators.get(name, OperatorStats())
+            operators[name] = OperatorStats(
+                before.used + stats.used,
+                before.accepted + stats.accepted,
+                before.improved + stats.improved,
+                before.best + stats.best,
+                stats.weight,
+            )
         for it, makespan in outcome.trace:
             if not trace or makespan < trace[-1][1]:
                 trace.append((offset + it, makespan))
@@ -1400,6 +1412,7 @@ def _run_rounds(
         best,
         iterations=done,
         evaluations=evaluations,
+        operators=operators,
         trace=tuple(trace),
         stopped=outcome.stopped,
         work=work,
