@@ -194,7 +194,7 @@ __all__ = [
 #: Destroy operators, in the order of their weights.
 DESTROY_OPERATORS = ("random", "worst", "related", "segment", "refuel", "area")
 #: Repair operators, in the order of their weights.
-REPAIR_OPERATORS = ("greedy", "greedy-noise", "regret")
+REPAIR_OPERATORS = ("greedy", "greedy-noise", "regret", "exact")
 
 _GRID = TIME_GRID
 _SEP_MS = int(SEPARATION / _GRID)
@@ -265,6 +265,8 @@ class ImproveParameters:
     travel_weight: float = 0.25
     local_search: bool = False
     asv_timetable: bool = True
+    exact_positions: int = 4
+    exact_max_visits: int = 45
     cache_size: int = 4096
     patience: int | None = None
     target: float | None = None
@@ -707,7 +709,11 @@ class _Chain:
             self.best_key = (makespan, self.current.cost)
         self.trace: list[tuple[int, int]] = [(0, self.best_key[0])]
         self.destroy = {name: _Stats() for name in DESTROY_OPERATORS}
-        self.repair = {name: _Stats() for name in REPAIR_OPERATORS}
+        # the exact repair only where its station programmes are cheap: no
+        # pure navigations, no moves between AUVs and short routes
+        longest = max((len(o) for o in orders.values()), default=0)
+        self.exact = not wide and not across and longest <= params.exact_max_visits
+        self.repair = {name: _Stats() for name in REPAIR_OPERATORS if name != "exact" or self.exact}
         self.local = _Stats()
         self.visits = sum(len(o) for o in orders.values())
 
@@ -897,9 +903,10 @@ class _Chain:
         noise = self.params.noise if name == "greedy-noise" else 0.0
         names = self.names
 
-        def options(g: int) -> list[tuple[float, int, int]]:
+        def options(g: int, best: int = 1) -> list[tuple[float, int, int]]:
             """Cost, AUV (position in the fleet) and skeleton position of the
-            best insertions of ``g`` per AUV (the two best for regret), cheapest first."""
+            ``best`` cheapest insertions of ``g`` per AUV (the two best for
+            regret), cheapest first."""
             out: list[tuple[float, int, int]] = []
             top = max(length.values()) if multi else 0.0
             for a in self.hosts[g]:
@@ -919,6 +926,10 @@ class _Chain:
                 if noise:
                     cost = cost * (1.0 + noise * self.np_rng.uniform(-1.0, 1.0, len(cost)))
                 k = names.index(a)
+                if best > 1:
+                    for j in np.argsort(cost, kind="stable")[:best].tolist():
+                        out.append((float(cost[j]), k, j))
+                    continue
                 j = int(np.argmin(cost))
                 out.append((float(cost[j]), k, j))
                 if name == "regret" and len(cost) > 1:
@@ -956,6 +967,28 @@ class _Chain:
                 _, _, g, k, j = best
                 insert(g, k, j)
                 left.remove(g)
+        elif name == "exact":
+            self.rng.shuffle(left)
+            for g in left:
+                chosen: tuple[tuple[float, float], int, int] | None = None
+                for _, k, j in options(g, self.params.exact_positions):
+                    a = names[k]
+                    groups = [h for h, _ in skeletons[a] if h >= 0]
+                    groups.insert(sum(1 for h, _ in skeletons[a][:j] if h >= 0), g)
+                    steps, estimate, _ = self._plan(a, tuple(groups), self.current.must[a])
+                    if steps is None:
+                        continue
+                    rank = (estimate, 0.0)
+                    if multi:
+                        others = max((length[b] for b in names if b != a), default=0.0)
+                        rank = (max(estimate, others), estimate)
+                    if chosen is None or rank < chosen[0]:
+                        chosen = (rank, k, j)
+                if chosen is None:  # no position the programme serves: the cheapest
+                    _, k, j = options(g)[0]
+                else:
+                    _, k, j = chosen
+                insert(g, k, j)
         else:
             self.rng.shuffle(left)
             for g in left:
