@@ -440,3 +440,28 @@ def test_route_planner_resumes_the_tries_with_pure_navigations() -> None:
         assert resumed.work <= fresh.work
         if fresh._wide:
             assert resumed.work < fresh.work
+
+
+def test_the_exact_repair_runs_where_its_programmes_are_cheap(demo: Case, single: Case) -> None:
+    """Drawn within an allocation without pure navigations; not across AUVs, not
+    for routes longer than ``exact_max_visits``."""
+    params = ImproveParameters(max_work=40_000)
+    within = improve_schedule(
+        single.instance, single.start, allowed=single.allocation.allowed(), params=params,
+        iterations=10**6,
+    )  # fmt: skip
+    assert within.operators["repair:exact"].used > 0
+    _assert_valid(single, within)
+    longest = max(sum(1 for s in r if s.group is not None) for r in single.start.routes.values())
+    short = improve_schedule(
+        single.instance, single.start, allowed=single.allocation.allowed(), iterations=200,
+        params=ImproveParameters(exact_max_visits=longest - 1),
+    )  # fmt: skip
+    assert "repair:exact" not in short.operators
+    across = improve_schedule(
+        demo.instance, demo.start, allowed=demo.joint, iterations=200, params=params
+    )
+    assert "repair:exact" not in across.operators
+    assert set(across.operators) == {f"repair:{r}" for r in REPAIR_OPERATORS if r != "exact"} | {
+        f"destroy:{d}" for d in DESTROY_OPERATORS
+    } | {"local-search"}

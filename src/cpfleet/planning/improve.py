@@ -50,8 +50,19 @@ Destroy operators
 Repair operators
     ``greedy`` (the removed visits in random order, each where it adds the
     least travel time), ``greedy-noise`` (the same with each cost multiplied
-    by ``1 + noise * u``, ``u`` uniform in ``[-1, 1]``) and ``regret`` (regret-2:
-    the visit whose best and second-best insertions differ most first).  The
+    by ``1 + noise * u``, ``u`` uniform in ``[-1, 1]``), ``regret`` (regret-2:
+    the visit whose best and second-best insertions differ most first) and
+    ``exact`` (the removed visits in random order, each at the best of its
+    ``exact_positions`` cheapest positions by travel, as the station
+    programme times the route: its estimate, with several AUVs the larger of
+    it and the other routes' estimated lengths).  ``exact`` costs a few
+    programmes per visit, so it is drawn only in searches without pure
+    navigations or moves between AUVs and with routes of at most
+    ``exact_max_visits`` visits.  Measured (16 s of work, one chain, ga
+    mode): problem_1 with 2 AUVs 12 671 to 12 196 s, problem_2 with 1 AUV
+    30 551 to 29 442; with 51 to 62 visits (problem_4 to problem_6 with one
+    AUV) the search did 145-795 iterations, and across AUVs (problem_4 with
+    3 AUVs) it ended 5 % longer.  The
     travel time is measured along the current route, its refuel and
     transmission steps included (the AUV is at the dock after a refuel).  With
     several AUVs the cost of an insertion is ``travel_weight`` times the added
@@ -229,6 +240,9 @@ class ImproveParameters:
         insertion's cost, next to the amount it lengthens the longest route.
     local_search
         Improve each new best by 2-opt / or-opt (see the module docstring).
+    exact_positions, exact_max_visits
+        The ``exact`` repair: positions per removed visit and AUV it times,
+        and the longest route it is drawn for (see "Repair operators").
     asv_timetable
         With several AUVs that refuel, plan each changed route's refuels
         around the ASV's bookings by the other AUVs in the current solution
