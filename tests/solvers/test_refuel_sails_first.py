@@ -96,7 +96,11 @@ def test_route_evaluation_uses_the_sailing_window(
 
 def test_solve_plans_the_far_dock_mission_and_the_plan_is_valid() -> None:
     mission = tiny_mission(**FAR_DOCK)  # type: ignore[arg-type]
-    result = solve(mission, time_limit=5, seed=0, workers=1, deterministic=True)
+    # CP-SAT alone (no improvement stage: on a slow machine its work budget can
+    # run to the ceiling and leave CP-SAT no time, which is not this test's subject)
+    result = solve(
+        mission, time_limit=5, seed=0, workers=1, deterministic=True, stages=("bound", "cp-sat")
+    )
     # CP-SAT proves its optimum, but its model has no pure navigations, which
     # may help here (a leg needs more than the refuel bound): not a proof
     assert result.status is Status.FEASIBLE
