@@ -240,21 +240,19 @@ class _Vehicle:
                 float(inst.refuel_start_max_energy(self.name, p, dock)),
                 duration + self.undock,
             )
+            self._parts[p] = (
+                float(sum(legs[:-1], Fraction(0))) + _SEP * (len(legs) - 1),
+                float(legs[-1]),
+            )
         self._refuel[p] = value
         return value
 
     def refuel_parts(self, p: str) -> tuple[float, float]:
         """``(sailing before, refuel action)`` of a refuel from ``p``, in seconds: the ASV
         must be deployed at the dock when the action starts, after the sailing."""
-        cached = self._parts.get(p)
-        if cached is None:
-            inst = self.instance
-            dock = inst.refuel_dock(self.name, p)
-            assert dock is not None
-            legs = inst.refuel_leg_durations(self.name, p, dock)
-            cached = (float(sum(legs[:-1], Fraction(0))) + _SEP * (len(legs) - 1), float(legs[-1]))
-            self._parts[p] = cached
-        return cached
+        info = self.refuel(p)
+        assert info is not None
+        return self._parts[p]
 
     def burns(self, p: str) -> tuple[_Burn, ...]:
         """Refuels after a pure navigation from ``p``, fastest first (see :class:`_Burn`)."""

@@ -726,8 +726,8 @@ class _Chain:
         # the exact repair only where its station programmes are cheap: no
         # pure navigations, no moves between AUVs and short routes
         longest = max((len(o) for o in orders.values()), default=0)
-        self.exact = not wide and not across and longest <= params.exact_max_visits
-        self.repair = {name: _Stats() for name in REPAIR_OPERATORS if name != "exact" or self.exact}
+        exact = not wide and not across and longest <= params.exact_max_visits
+        self.repair = {name: _Stats() for name in REPAIR_OPERATORS if name != "exact" or exact}
         self.local = _Stats()
         self.visits = sum(len(o) for o in orders.values())
 
