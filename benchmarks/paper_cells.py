@@ -16,6 +16,14 @@ before (its first columns), ``--other-table benchmarks/results/optimiser/paper_c
 ``--other-only`` solves with the other code base alone and prints such a
 table (the 300 s reference of an older main, say).
 
+``--no-ceiling`` makes the figures independent of this machine's speed and
+load: each solve runs with ``ceiling=False`` (the time limit sizes the stages'
+work and no stage is cut by the clock), or, for a code base older than that
+option, with its budget's clock frozen (``cpfleet.budget``), which has the
+same effect on its stages.  Solves then take longer than the limit on a
+machine slower than the one the work rates were measured on; the seconds
+column says how long.
+
 It prints a markdown table (makespan, bound and gap of each code base, VAL's
 verdicts) and a summary: the new code's median and worst gap per mode, how
 many cells it is at least as short as the other in, and whether joint mode is
@@ -45,11 +53,18 @@ import inspect, json, sys
 from cpfleet import solve
 from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.scenarios import load_preset
-name, robots, limit, mode, workers, folder, energy = sys.argv[1:8]
+name, robots, limit, mode, workers, folder, energy, ceiling = sys.argv[1:9]
 mission = load_preset(name, int(robots))
 extra = {}
 if energy != "default" and "energy_model" in inspect.signature(solve).parameters:
     extra["energy_model"] = energy
+if ceiling == "off":
+    if "ceiling" in inspect.signature(solve).parameters:
+        extra["ceiling"] = False
+    else:  # an older code base: its budget's clock stands still
+        import importlib, types
+        frozen = types.SimpleNamespace(perf_counter=lambda: 0.0)
+        importlib.import_module("cpfleet.budget").time = frozen
 r = solve(mission, mode=mode, time_limit=float(limit), seed=0, workers=int(workers), **extra)
 if r.plan is not None:
     r.write_plan(folder + "/plan.txt")
@@ -61,7 +76,12 @@ print(json.dumps({"makespan": r.makespan, "bound": float(r.lower_bound),
 
 
 def _solve(
-    src: Path, cell: tuple[str, int, str], limit: float, workers: int, energy: str = "default"
+    src: Path,
+    cell: tuple[str, int, str],
+    limit: float,
+    workers: int,
+    energy: str = "default",
+    ceiling: bool = True,
 ) -> dict[str, object]:
     name, robots, mode = cell
     with tempfile.TemporaryDirectory() as tmp:
@@ -71,6 +91,7 @@ def _solve(
                 "-c",
                 _CHILD,
                 *(name, str(robots), str(limit), mode, str(workers), tmp, energy),
+                "on" if ceiling else "off",
             ],
             env=dict(os.environ, PYTHONPATH=str(src)),
             capture_output=True,
@@ -118,7 +139,9 @@ def _reference(args: argparse.Namespace) -> None:
         for r in args.robots:
             for p in args.problems:
                 cell = (f"problem_{p}", r, mode)
-                res = _solve(args.other, cell, args.time_limit, args.workers, args.energy_model)
+                res = _solve(
+                    args.other, cell, args.time_limit, args.workers, args.energy_model, args.ceiling
+                )
                 print(
                     f"| {cell[0]} {r} AUV {mode} | {float(str(res['makespan'])):.0f} | "
                     f"{float(str(res['bound'])):.0f} | {_gap(res):.1%} | {res['val']} | "
@@ -158,6 +181,13 @@ def main() -> None:
     parser.add_argument("--robots", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--modes", nargs="+", default=["ga", "joint"])
     parser.add_argument(
+        "--no-ceiling",
+        dest="ceiling",
+        action="store_false",
+        help="solve without the time limit's ceiling (figures independent of the "
+        "machine's speed; see above)",
+    )
+    parser.add_argument(
         "--other-only",
         action="store_true",
         help="solve with --other only (a reference table for --other-table later), "
@@ -169,8 +199,8 @@ def main() -> None:
     table = _read_table(args.other_table, args.other_side) if args.other_table is not None else {}
     print(describe())
     print(
-        f"time limit {args.time_limit} s, workers {args.workers}, seed 0, "
-        f"energy model: {args.energy_model}"
+        f"time limit {args.time_limit} s{'' if args.ceiling else ' (no ceiling)'}, "
+        f"workers {args.workers}, seed 0, energy model: {args.energy_model}"
         + (f"; {args.other_name} from {args.other_table}" if args.other_table else "")
     )
     if args.other_only:
@@ -194,8 +224,17 @@ def main() -> None:
                         continue
                     old = table[cell]
                 else:
-                    old = _solve(args.other, cell, args.time_limit, args.workers, args.energy_model)
-                new = _solve(new_src, cell, args.time_limit, args.workers, args.energy_model)
+                    old = _solve(
+                        args.other,
+                        cell,
+                        args.time_limit,
+                        args.workers,
+                        args.energy_model,
+                        args.ceiling,
+                    )
+                new = _solve(
+                    new_src, cell, args.time_limit, args.workers, args.energy_model, args.ceiling
+                )
                 rows[cell] = (old, new)
                 o, n = float(str(old["makespan"])), float(str(new["makespan"]))
                 print(

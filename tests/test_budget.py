@@ -36,6 +36,18 @@ def test_the_ceiling_counts_from_started_and_the_reserve_sets_the_search_deadlin
     assert budget.left() == 2.0
 
 
+def test_without_a_ceiling_the_limit_only_sizes_the_shares() -> None:
+    clock = _Clock()
+    budget = Budget(10.0, started=97.0, clock=clock, ceiling=False)
+    budget.keep(2.0)
+    assert budget.search_left() == float("inf") and budget.left() == float("inf")
+    clock.now = 1000.0  # far past where the ceiling would be
+    assert budget.share(0.5) == 4.0  # half of 10 - 2, whatever the clock says
+    assert not budget.request.due()
+    budget.request.set()  # a stop request still stops it
+    assert budget.search_left() == 0.0 and budget.share(0.5) == 0.0
+
+
 def test_a_stop_request_ends_the_search_budget_at_once() -> None:
     budget = Budget(10.0, clock=_Clock())
     budget.keep(1.0)

@@ -94,6 +94,27 @@ def test_cli_solve_rejects_a_bad_seed_in_one_line(
     assert not plan.exists()
 
 
+def test_cli_no_ceiling_needs_deterministic_budgets(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan = tmp_path / "plan.txt"
+    argv = ["solve", "--no-ceiling", "--no-deterministic", "--plan-out", str(plan), *FAST]
+    assert main(argv) == 2
+    _one_line_error(capsys, "--no-ceiling", "--deterministic")
+    assert not plan.exists()
+
+
+def test_cli_solve_without_a_ceiling_writes_a_valid_plan(tmp_path: Path) -> None:
+    report = tmp_path / "report.json"
+    argv = ["solve", "--no-ceiling", "--plan-out", str(tmp_path / "plan.txt")]
+    assert main([*argv, "--report-out", str(report), *FAST]) == 0
+    import json
+
+    data = json.loads(report.read_text())
+    assert data["parameters"]["ceiling"] is False
+    assert data["plan_valid"] is True
+
+
 def test_the_largest_seed_is_accepted() -> None:
     result = solve(load_preset("demo"), time_limit=2, seed=MAX_SEED, workers=1, check=False)
     assert result.has_plan

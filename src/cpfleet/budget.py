@@ -18,6 +18,13 @@ keeps it:
 The reserve is what export and check of the final plan need after the
 search; the check's expensive part (reading and parsing the problem) is
 prepared beside the search, so only the plan's simulation is left for the end.
+
+Without a ceiling (``ceiling=False``) the time limit only sizes the stages'
+work: no deadline is set, :meth:`Budget.search_left` is infinite and
+:meth:`Budget.share` the nominal share, so no stage is cut by the clock and the
+plan does not depend on the machine's speed or load; the solve then takes as
+long as its work does, which on a slow or busy machine is longer than the
+limit.
 """
 
 from __future__ import annotations
@@ -51,12 +58,17 @@ class Budget:
     clock
         The clock (default :func:`time.perf_counter`, looked up at each
         reading; tests pass or patch in a fake one).
+    ceiling
+        Whether the time limit is a ceiling the searches stop at (the
+        default); ``False``: it only sizes their work (see the module
+        docstring).
     """
 
     time_limit: float
     request: StopRequest = field(default_factory=StopRequest)
     started: float | None = None
     clock: Callable[[], float] = field(default_factory=lambda: _perf_counter)
+    ceiling: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.time_limit) and self.time_limit > 0):
@@ -66,10 +78,10 @@ class Budget:
         self.reserve = 0.0
 
     @property
-    def ceiling(self) -> float:
-        """The clock reading at which the solve must have returned."""
+    def due_at(self) -> float:
+        """The clock reading at which the solve must have returned (``inf`` without a ceiling)."""
         assert self.started is not None
-        return self.started + self.time_limit
+        return self.started + self.time_limit if self.ceiling else math.inf
 
     def elapsed(self) -> float:
         """Seconds since the limit started counting."""
@@ -77,8 +89,8 @@ class Budget:
         return self.clock() - self.started
 
     def left(self) -> float:
-        """Seconds to the ceiling."""
-        return max(0.0, self.ceiling - self.clock())
+        """Seconds to the ceiling (``inf`` without one)."""
+        return max(0.0, self.due_at - self.clock())
 
     def search_left(self) -> float:
         """Seconds to the search deadline (0 once a stop was requested)."""
@@ -87,10 +99,12 @@ class Budget:
     def keep(self, reserve: float) -> None:
         """Keep ``reserve`` seconds before the ceiling for export and check.
 
-        Sets the search deadline ``ceiling - reserve`` on the stop request.
+        Sets the search deadline ``ceiling - reserve`` on the stop request
+        (none without a ceiling).
         """
         self.reserve = max(0.0, reserve)
-        self.request.set_deadline(self.ceiling - self.reserve, self.clock)
+        at = self.due_at - self.reserve
+        self.request.set_deadline(at if math.isfinite(at) else None, self.clock)
 
     def share(self, fraction: float) -> float:
         """``fraction`` of the time limit less the reserve, capped at :meth:`search_left`."""

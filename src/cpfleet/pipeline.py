@@ -571,7 +571,8 @@ def _joint_fallback(
     progress: Callable[[ProgressEvent], None] | None,
     **options: Any,
 ) -> Result:
-    """``joint`` mode in the ``left`` seconds a ``ga`` solve without a plan has left.
+    """``joint`` mode in the ``left`` seconds a ``ga`` solve without a plan has left
+    (its whole time limit again without a ceiling).
 
     Called when CP-SAT proved that cpfleet's route model has no plan within
     the goal allocation: the mission may still have plans with another
@@ -588,10 +589,10 @@ def _joint_fallback(
             report(dataclasses.replace(event, elapsed=event.elapsed + offset))
 
     joint = solver(mission, mode="joint", time_limit=left, progress=forward, **options)
+    within = f"in the {left:.1f} s left" if options.get("ceiling", True) else f"for {left:g} s"
     note = (
         "ga mode: cpfleet's route model has no plan within the goal allocation, so the "
-        f"mission was solved in joint mode (CP-SAT chooses the allocation) in the {left:.1f} s "
-        "left"
+        f"mission was solved in joint mode (CP-SAT chooses the allocation) {within}"
     )
     return dataclasses.replace(
         joint,
@@ -652,6 +653,7 @@ def solve(
     energy_margin: float = 0.0,
     current: object = None,
     stages: Collection[str] = SEARCH_STAGES,
+    ceiling: bool = True,
 ) -> Result:
     """Plan ``mission`` and return the best plan found within ``time_limit``.
 
@@ -746,6 +748,16 @@ def solve(
         default runs them all, ``()`` plans with the heuristic alone (as the
         simulator's fast replanner does).  Diagnosis, allocation,
         construction and export always run, the check when ``check``.
+    ceiling
+        Whether ``time_limit`` is a ceiling (the default): every stage stops
+        there, whatever work it has left.  ``False`` (with ``deterministic``
+        only): the limit only sizes the stages' work, no stage is cut by the
+        clock, and the plan is the same on any machine, however fast or
+        busy, for the same mission, seed, ``workers`` and ``time_limit``
+        (and versions of cpfleet and OR-Tools); the solve then takes as long
+        as that work does, longer than ``time_limit`` on a slower machine
+        than the one the work rates were measured on.  ``ga`` mode's
+        fallback to ``joint`` mode then has a ``time_limit`` of its own.
 
     Returns
     -------
@@ -782,6 +794,11 @@ def solve(
             f"expected some of {', '.join(SEARCH_STAGES)}"
         )
     check_energy_options(energy_model, energy_margin)
+    if not ceiling and not deterministic:
+        raise CpfleetInputError(
+            "ceiling=False needs deterministic=True: without a ceiling the budgets "
+            "must be counts of work"
+        )
     given: object = mission
     mission = as_mission(given)
     if current is not None:
@@ -793,7 +810,9 @@ def solve(
 
     domain_file = Path(domain) if domain is not None else domain_path()
     flavour = domain_flavour(domain_file)
-    budget = Budget(time_limit, request=active_request() or StopRequest(), started=started)
+    budget = Budget(
+        time_limit, request=active_request() or StopRequest(), started=started, ceiling=ceiling
+    )
     elapsed = budget.elapsed
     # search stages stop at the ceiling less the finishing reserve (refined below)
     reserve = _finish_reserve(mission, time_limit, check)
@@ -826,6 +845,7 @@ def solve(
             "energy_margin": energy_margin,
             "current": None if current is None else str(current),
             "stages": list(stages),
+            "ceiling": ceiling,
         },
     }
     diagnosis = diagnose(instance)
@@ -863,7 +883,11 @@ def solve(
     heuristic_schedule: Schedule | None = None
     budget_end = elapsed() + budget.share(_HEURISTIC_SHARE)
     found = _heuristic_candidates(
-        instance, allocation.groups, hint, lambda: budget_end - elapsed(), reasons
+        instance,
+        allocation.groups,
+        hint,
+        (lambda: budget_end - elapsed()) if ceiling else (lambda: math.inf),
+        reasons,
     )
     if found:
         first_solution = elapsed()
@@ -1045,7 +1069,8 @@ def solve(
                     f"navigations, which CP-SAT's model has not, may give one ({beyond_cp})",
                 )
             if mode == "ga":
-                left = time_limit - elapsed()
+                # without a ceiling the fallback's work must not depend on the clock
+                left = time_limit - elapsed() if ceiling else time_limit
                 if len(mission.auvs) > 1 and left >= _FALLBACK_MIN_SECONDS:
                     fallback = _joint_fallback(
                         solve,
@@ -1062,6 +1087,7 @@ def solve(
                         hint=hint,
                         energy_model=energy_model,
                         energy_margin=energy_margin,
+                        ceiling=ceiling,
                     )
                     # the parameters as asked (the result's mode says joint)
                     return dataclasses.replace(fallback, parameters=base["parameters"])

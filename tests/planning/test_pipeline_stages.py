@@ -50,6 +50,46 @@ def test_the_default_solve_is_reproducible(monkeypatch: pytest.MonkeyPatch) -> N
     assert first.plan_valid is True
 
 
+class _RacingTime:
+    """The ``time`` module as :mod:`cpfleet.budget` sees it, on a machine so slow
+    that a minute passes between any two readings."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def perf_counter(self) -> float:
+        self.now += 60.0
+        return self.now
+
+
+def test_without_a_ceiling_the_plan_does_not_depend_on_the_clock(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    budget = importlib.import_module("cpfleet.budget")
+    mission = load_preset("problem_3", 2)
+    options: dict[str, Any] = {"time_limit": 6, "seed": 0, "workers": 1, "energy_model": "domain"}
+    monkeypatch.setattr(budget, "time", _FrozenTime())
+    idle = solve(mission, **options)
+    monkeypatch.setattr(budget, "time", _RacingTime())
+    slow = solve(mission, ceiling=False, **options)
+    assert idle.plan is not None and slow.plan is not None
+    assert slow.plan.to_text(3) == idle.plan.to_text(3)
+    assert slow.plan_valid is True and slow.parameters["ceiling"] is False
+    assert slow.solver != "heuristic"  # the search ran, although the clock is long past
+    # with the ceiling, the same clock stops every search at once
+    cut = solve(mission, **options)
+    assert cut.solver == "heuristic"
+    assert idle.makespan_exact is not None and cut.makespan_exact is not None
+    assert idle.makespan_exact < cut.makespan_exact
+
+
+def test_no_ceiling_needs_deterministic_budgets() -> None:
+    from cpfleet.exceptions import CpfleetInputError
+
+    with pytest.raises(CpfleetInputError, match="ceiling=False needs deterministic=True"):
+        solve(load_preset("problem_1", 1), time_limit=1, deterministic=False, ceiling=False)
+
+
 def test_improvement_work_follows_the_limit_only() -> None:
     from cpfleet.pipeline import improve_work
 

@@ -4,7 +4,7 @@
 
     cpfleet solve [MISSION] [--domain D] [--robots R] [--mode ga|allocate|joint]
                   [--time-limit S] [--seed N] [--workers W] [--[no-]deterministic]
-                  [--plan-out FILE] [--exact-plan FILE] [--report-out FILE.json]
+                  [--no-ceiling] [--plan-out FILE] [--exact-plan FILE] [--report-out FILE.json]
                   [--problem-out FILE.pddl]
                   [--plot-out DIR] [--plot-format png|svg|pdf] [--report-html FILE.html]
                   [--energy-model safe|domain] [--energy-margin F]
@@ -54,6 +54,9 @@ says ``"plan_written": false``.
 The time limit counts from the moment the command starts reading its inputs
 (so parsing a large PDDL problem is part of it) to the moment the plan is
 written; the search stops early enough for export, check and output to fit.
+``--no-ceiling`` makes the limit a size only: every stage does the work the
+limit gives it, however long it takes, so the plan is the same on any machine
+and the run may take longer than the limit on a slow or busy one.
 
 SIGINT (Ctrl-C) or SIGTERM stops the search within a second; the best plan
 found so far is exported, checked and written like any result, with status
@@ -135,6 +138,14 @@ def register(subparsers: Any) -> None:
         help="reproducible search (the default): every stage counts work, not seconds, and "
         "CP-SAT runs one worker; --no-deterministic gives CP-SAT --workers workers and the "
         "seconds left",
+    )
+    p.add_argument(
+        "--no-ceiling",
+        dest="ceiling",
+        action="store_false",
+        help="the time limit only sizes each stage's work and no stage is cut by the clock, "
+        "so the plan is the same on any machine; the solve may then take longer than "
+        "--time-limit (needs --deterministic)",
     )
     p.add_argument(
         "--plan-out",
@@ -355,6 +366,8 @@ def run(args: argparse.Namespace) -> int:
         raise CpfleetInputError(f"--time-limit must be > 0, got {args.time_limit}")
     if args.workers is not None and args.workers < 1:
         raise CpfleetInputError(f"--workers must be >= 1, got {args.workers}")
+    if not args.ceiling and not args.deterministic:
+        raise CpfleetInputError("--no-ceiling needs --deterministic: the budgets must be work")
     # the time limit counts from here: reading the inputs (a PDDL problem
     # can take seconds to parse) is part of the solve the user waits for
     started = time.perf_counter()
@@ -382,6 +395,7 @@ def run(args: argparse.Namespace) -> int:
             started=started,
             energy_model=args.energy_model,
             energy_margin=args.energy_margin,
+            ceiling=args.ceiling,
         )
     finally:
         line.close()
