@@ -3,8 +3,8 @@
 Pipeline
 --------
 One :class:`~cpfleet.budget.Budget` reads the clock (from ``started``), sets
-the search deadline that every stage obeys, and fixes each stage's work from
-the time limit and the mission alone:
+the search deadline that every stage obeys (none with ``ceiling=False``), and
+fixes each stage's work from the time limit and the mission alone:
 
 1. :func:`~cpfleet.planning.instance.compile_instance`; the check's inputs
    (domain and problem) start being read and parsed in a thread beside the
@@ -377,8 +377,12 @@ _IMPROVE_SHARE = 0.6
 
 #: In ``joint`` mode, the share of the search across the AUVs that follows the
 #: one within the allocation; CP-SAT has what the two leave.  Below 0.25 it
-#: costs joint plans: 0.2 lengthened problem_6 with 2 AUVs by 1.4 %.
-_JOINT_IMPROVE_SHARE = 0.25
+#: costs joint plans: 0.2 lengthened problem_6 with 2 AUVs by 1.4 %.  0.35
+#: against 0.25 on the 12 paper cells with 2 and 3 AUVs (30 s, 2 workers,
+#: seed 0, no ceiling): shorter in 3 (problem_4 with 3 AUVs, problem_5 with 2
+#: and 3), never longer; the search wins 7 of the 12 over the one within the
+#: allocation, CP-SAT none (it only ties problem_1 with 2 AUVs).
+_JOINT_IMPROVE_SHARE = 0.35
 
 #: Share of the planned seconds of which the routing relaxation's
 #: deterministic budget is :data:`RELAXATION_SHARE` (at most
