@@ -21,8 +21,8 @@ load: each solve runs with ``ceiling=False`` (the time limit sizes the stages'
 work and no stage is cut by the clock), or, for a code base older than that
 option, with its budget's clock frozen (``cpfleet.budget``), which has the
 same effect on its stages.  Solves then take longer than the limit on a
-machine slower than the one the work rates were measured on; the seconds
-column says how long.
+machine slower than the one the work rates were measured on (the
+``--other-only`` table's seconds column says how long).
 
 It prints a markdown table (makespan, bound and gap of each code base, VAL's
 verdicts) and a summary: the new code's median and worst gap per mode, how

@@ -48,6 +48,18 @@ def test_without_a_ceiling_the_limit_only_sizes_the_shares() -> None:
     assert budget.search_left() == 0.0 and budget.share(0.5) == 0.0
 
 
+def test_a_stage_clock_and_a_nested_limit_follow_the_ceiling() -> None:
+    clock = _Clock()
+    budget = Budget(10.0, clock=clock)
+    stage = budget.until(4.0)
+    clock.now += 1.5
+    assert stage() == 2.5 and budget.limit_left() == 8.5
+    free = Budget(10.0, clock=clock, ceiling=False)
+    stage = free.until(4.0)
+    clock.now += 100.0
+    assert stage() == float("inf") and free.limit_left() == 10.0
+
+
 def test_a_stop_request_ends_the_search_budget_at_once() -> None:
     budget = Budget(10.0, clock=_Clock())
     budget.keep(1.0)

@@ -106,6 +106,20 @@ class Budget:
         at = self.due_at - self.reserve
         self.request.set_deadline(at if math.isfinite(at) else None, self.clock)
 
+    def until(self, seconds: float) -> Callable[[], float]:
+        """Seconds left, at each call, of a stage given ``seconds`` from now
+        (always ``inf`` without a ceiling)."""
+        if not self.ceiling:
+            return lambda: math.inf
+        end = self.elapsed() + seconds
+        return lambda: end - self.elapsed()
+
+    def limit_left(self) -> float:
+        """The time limit a nested solve has: what is left of this one's, or
+        this one's whole limit without a ceiling (so that its work does not
+        depend on the clock)."""
+        return self.time_limit - self.elapsed() if self.ceiling else self.time_limit
+
     def share(self, fraction: float) -> float:
         """``fraction`` of the time limit less the reserve, capped at :meth:`search_left`."""
         nominal = fraction * max(0.0, self.time_limit - self.reserve)

@@ -885,13 +885,8 @@ def solve(
     candidates: list[tuple[Fraction, str, Schedule, Export]] = []
     first_solution: float | None = None
     heuristic_schedule: Schedule | None = None
-    budget_end = elapsed() + budget.share(_HEURISTIC_SHARE)
     found = _heuristic_candidates(
-        instance,
-        allocation.groups,
-        hint,
-        (lambda: budget_end - elapsed()) if ceiling else (lambda: math.inf),
-        reasons,
+        instance, allocation.groups, hint, budget.until(budget.share(_HEURISTIC_SHARE)), reasons
     )
     if found:
         first_solution = elapsed()
@@ -1073,8 +1068,7 @@ def solve(
                     f"navigations, which CP-SAT's model has not, may give one ({beyond_cp})",
                 )
             if mode == "ga":
-                # without a ceiling the fallback's work must not depend on the clock
-                left = time_limit - elapsed() if ceiling else time_limit
+                left = budget.limit_left()
                 if len(mission.auvs) > 1 and left >= _FALLBACK_MIN_SECONDS:
                     fallback = _joint_fallback(
                         solve,
