@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -45,6 +46,7 @@ def test_bench_without_a_benchmark_prints_help(capsys: pytest.CaptureFixture[str
         ["bench", "paper", "--time-limit", "0"],
         ["bench", "paper", "--problems", "problem_9"],
         ["bench", "paper", "--current", "1"],
+        ["bench", "paper", "--no-ceiling", "--no-deterministic"],
         ["bench", "peers", "--missions", "nope:1"],
         ["bench", "peers", "--peers", "optic"],
         ["bench", "peers", "--published-domain", "/no/such/domain.pddl"],
@@ -122,3 +124,31 @@ def test_bench_peers_runs_or_reports_missing(
         ("ga+tp", "kairos"),
     ]
     assert all(r["solved"] == "true" for r in rows if r["planner"] == "cpfleet")
+
+
+def test_bench_paper_without_a_ceiling_solves_every_run_without_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import cpfleet.pipeline
+
+    real = cpfleet.pipeline.solve
+    ceilings: list[object] = []
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        ceilings.append(kwargs.get("ceiling", True))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(cpfleet.pipeline, "solve", spy)
+    out = tmp_path / "paper"
+    argv = ["bench", "paper", "--only", "table2", "--problems", "demo", "--robots", "1"]
+    argv += ["--time-limit", "0.5", "--workers", "1", "--no-plots", "--no-val"]
+    assert main([*argv, "--no-ceiling", "--out", str(out)]) == 0
+    assert ceilings == [False, False]  # the dynamic and the static run
+    notes = (out / "table2.md").read_text()
+    assert "Budget 0.5 s of work (no ceiling) per run" in notes
+    assert "no ceiling" in (out / "paper.md").read_text()
+    capsys.readouterr()
+    ceilings.clear()
+    assert main([*argv, "--out", str(tmp_path / "with")]) == 0
+    assert ceilings == [True, True]
+    assert "no ceiling" not in (tmp_path / "with" / "table2.md").read_text()

@@ -1,8 +1,7 @@
 """The paper's experiments on a tiny subset: demo, 1 AUV, 0.5 s budget.
 
-CP-SAT runs with one worker; its deterministic mode is not used because it
-overruns wall-clock budgets several times over, and no assertion depends on
-where within the budget the search stops.
+CP-SAT runs with one worker and the default deterministic budgets; no
+assertion depends on where within the budget the search stops.
 """
 
 from __future__ import annotations
@@ -160,6 +159,8 @@ def test_config_validates() -> None:
         PaperConfig(time_limit=0)
     with pytest.raises(ValueError, match="workers"):
         PaperConfig(workers=0)
+    with pytest.raises(ValueError, match="ceiling=False needs deterministic"):
+        PaperConfig(ceiling=False, deterministic=False)
     quick = PaperConfig.quick(workers=1)
     assert quick.workers == 1 and quick.sweep_budget == 2.0
     assert set(EXPERIMENTS) == {"table2", "table3", "fig5_6", "fig8", "fig4"}

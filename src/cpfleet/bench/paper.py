@@ -116,6 +116,12 @@ class PaperConfig:
         default: two runs on an idle machine give the same plans (``False``:
         wall-clock budgets, which may give shorter plans on a fast machine
         and do not reproduce).
+    ceiling
+        Whether ``time_limit`` is each run's wall-clock ceiling (the default).
+        ``False`` (needs ``deterministic``): it only sizes the stages' work,
+        so that every run's plan is the same on any machine, however fast or
+        loaded, and a run may take longer than ``time_limit``.  The Fig. 4
+        sweep keeps its ceiling: it counts the missions solved within the time.
     """
 
     problems: tuple[str, ...] = ALL_PROBLEMS
@@ -132,6 +138,7 @@ class PaperConfig:
     sweep_time_limit: float | None = 10.0
     use_val: bool = True
     deterministic: bool = True
+    ceiling: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.time_limit) and self.time_limit > 0):
@@ -140,6 +147,8 @@ class PaperConfig:
             raise ValueError(f"workers must be >= 1, got {self.workers}")
         if not self.problems:
             raise ValueError("problems must name at least one preset")
+        if not self.ceiling and not self.deterministic:
+            raise ValueError("ceiling=False needs deterministic=True: the budgets must be work")
 
     @classmethod
     def quick(cls, **changes: Any) -> PaperConfig:
@@ -249,6 +258,7 @@ class RunCache:
                 seed=c.seed,
                 workers=c.workers,
                 deterministic=c.deterministic,
+                ceiling=c.ceiling,
                 use_val=c.use_val,
             )
         except Exception as exc:  # a crashing solve is a measured failure, not the end
@@ -261,6 +271,13 @@ class RunCache:
         if self.progress is not None:
             self.progress(record)
         return cached
+
+
+def _budget(config: PaperConfig) -> str:
+    """The per-run budget in words: seconds, and whether they are a ceiling."""
+    if config.ceiling:
+        return f"{config.time_limit:g} s"
+    return f"{config.time_limit:g} s of work (no ceiling)"
 
 
 def _time_cell(record: RunRecord) -> str:
@@ -345,7 +362,7 @@ def table2(cache: RunCache) -> ExperimentResult:
         headers=headers,
         notes=[
             f"Solved: dynamic {solved_d}/{per}, static {solved_s}/{per}. "
-            f"Budget {c.time_limit:g} s per run, {c.workers} CP-SAT worker(s), seed {c.seed}.",
+            f"Budget {_budget(c)} per run, {c.workers} CP-SAT worker(s), seed {c.seed}.",
             "Time: seconds to cpfleet's first plan (the paper's planning time); makespan: "
             "the best plan within the budget. A plan counts only when cpfleet's checker "
             "and VAL both accept it. `-`: no plan within the budget; `out of reach`: no plan "
@@ -400,7 +417,7 @@ def table3(cache: RunCache) -> ExperimentResult:
         shown=tuple(shown),
         headers=headers,
         notes=[
-            f"Solved {solved}/{len(records)}. Budget {c.time_limit:g} s per run. Each variant "
+            f"Solved {solved}/{len(records)}. Budget {_budget(c)} per run. Each variant "
             "changes one AUV setting of the baseline (consumption_rate 0.1, "
             "avg_forward_speed 0.33, data capacity 5).",
             "Time: seconds to the first plan; makespan: the best plan within the budget. "
@@ -457,7 +474,7 @@ def fig5_6(cache: RunCache, modes: Sequence[Mode] = ("ga", "joint")) -> Experime
         headers=headers,
         digits=digits,
         notes=[
-            f"Budget {c.time_limit:g} s per run, {c.workers} CP-SAT worker(s). "
+            f"Budget {_budget(c)} per run, {c.workers} CP-SAT worker(s). "
             "ga: goal allocation first, then CP-SAT over each AUV's share (the paper's GA+TP); "
             "joint: CP-SAT also chooses the allocation. Gap = (makespan - bound) / makespan; "
             "the joint bound holds for every plan of cpfleet's route model, the ga bound "
@@ -789,7 +806,7 @@ def _paper_markdown(
     if ran - {"fig4"}:
         scope.append(
             f"Problems {', '.join(config.problems)}; fleets {_axis(config.robots)} AUVs; "
-            f"budget {config.time_limit:g} s per run"
+            f"budget {_budget(config)} per run"
         )
     if "fig4" in ran:
         scope.append(

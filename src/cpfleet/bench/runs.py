@@ -327,6 +327,7 @@ def run_cpfleet(
     seed: int = 0,
     workers: int = 1,
     deterministic: bool = True,
+    ceiling: bool = True,
     domain: str | Path | None = None,
     problem: str | Path | None = None,
     use_val: bool = True,
@@ -338,7 +339,7 @@ def run_cpfleet(
     ----------
     mission
         The mission.
-    mode, time_limit, seed, workers, deterministic
+    mode, time_limit, seed, workers, deterministic, ceiling
         Passed to :func:`cpfleet.pipeline.solve`.
     domain
         The PDDL domain the plan must be valid under (default: cpfleet's).
@@ -362,6 +363,7 @@ def run_cpfleet(
         seed=seed,
         workers=workers,
         deterministic=deterministic,
+        ceiling=ceiling,
         domain=domain_file,
         check=False,
     )

@@ -7,7 +7,7 @@
                         [--robots N ...] [--regions A..B] [--sweep-robots A..B]
                         [--sweep-time-limit S] [--scheduler ADDRESS] [--threads]
                         [--current U,V ...] [--seed N] [--no-val] [--no-plots]
-                        [--[no-]deterministic]
+                        [--[no-]deterministic] [--no-ceiling]
     cpfleet bench peers [--quick] [--out DIR] [--time-limit S] [--workers W]
                         [--missions PRESET:AUVS ...] [--peers kairos,lpg]
                         [--published-domain PATH] [--first-plan] [--kairos-epsilon E]
@@ -164,6 +164,14 @@ def register(subparsers: Any) -> None:
         help="budgets in deterministic work, so that runs reproduce (default); "
         "--no-deterministic: in seconds, plans may differ between runs",
     )
+    paper.add_argument(
+        "--no-ceiling",
+        dest="ceiling",
+        action="store_false",
+        help="the time limit only sizes each run's work and no run is cut by the clock, so "
+        "the tables are the same on any machine; a run may take longer than --time-limit "
+        "(needs --deterministic; the Fig. 4 sweep keeps its ceiling)",
+    )
     paper.add_argument("--problems", nargs="+", default=None, metavar="PRESET")
     paper.add_argument(
         "--robots",
@@ -295,11 +303,14 @@ def run_paper_cmd(args: argparse.Namespace) -> int:
     _positive("--sweep-time-limit", args.sweep_time_limit)
     if args.workers < 1:
         raise CpfleetInputError(f"--workers must be >= 1, got {args.workers}")
+    if not args.ceiling and not args.deterministic:
+        raise CpfleetInputError("--no-ceiling needs --deterministic: the budgets must be work")
     changes: dict[str, Any] = {
         "workers": args.workers,
         "seed": args.seed,
         "use_val": not args.no_val,
         "deterministic": args.deterministic,
+        "ceiling": args.ceiling,
     }
     if args.time_limit is not None:
         changes["time_limit"] = args.time_limit
