@@ -24,6 +24,10 @@ same effect on its stages.  Solves then take longer than the limit on a
 machine slower than the one the work rates were measured on (the
 ``--other-only`` table's seconds column says how long).
 
+``--hog N`` starts N busy processes for the whole run (killed at the end),
+the load of a shared machine, and the summary then gives each code base's
+longest solve against the limit's contract (``T + max(0.1 T, 1 s)``).
+
 It prints a markdown table (makespan, bound and gap of each code base, VAL's
 verdicts) and a summary: the new code's median and worst gap per mode, how
 many cells it is at least as short as the other in, and whether joint mode is
@@ -34,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import statistics
 import subprocess
@@ -73,6 +78,11 @@ with open(folder + "/problem.pddl", "w") as f:
 print(json.dumps({"makespan": r.makespan, "bound": float(r.lower_bound),
                   "seconds": r.solve_seconds, "valid": r.plan_valid}))
 """
+
+
+def _spin() -> None:  # pragma: no cover - a load generator
+    while True:
+        pass
 
 
 def _solve(
@@ -188,6 +198,9 @@ def main() -> None:
         "machine's speed; see above)",
     )
     parser.add_argument(
+        "--hog", type=int, default=0, metavar="N", help="busy processes beside the whole run"
+    )
+    parser.add_argument(
         "--other-only",
         action="store_true",
         help="solve with --other only (a reference table for --other-table later), "
@@ -196,12 +209,24 @@ def main() -> None:
     args = parser.parse_args()
     if (args.other is None) == (args.other_table is None):
         parser.error("give one of --other and --other-table")
+    hogs = [multiprocessing.Process(target=_spin, daemon=True) for _ in range(args.hog)]
+    for h in hogs:
+        h.start()
+    try:
+        _run(args, parser)
+    finally:
+        for h in hogs:
+            h.terminate()
+
+
+def _run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     table = _read_table(args.other_table, args.other_side) if args.other_table is not None else {}
     print(describe())
     print(
         f"time limit {args.time_limit} s{'' if args.ceiling else ' (no ceiling)'}, "
         f"workers {args.workers}, seed 0, energy model: {args.energy_model}"
         + (f"; {args.other_name} from {args.other_table}" if args.other_table else "")
+        + (f"; {args.hog} busy processes beside the run" if args.hog else "")
     )
     if args.other_only:
         if args.other is None:
@@ -268,6 +293,16 @@ def main() -> None:
     print(f"joint worse than ga (this tree): {[f'{c[0]} {c[1]} AUV' for c in worse] or 'never'}")
     valid = all(n["val"] is True and n["valid"] is True for _o, n in rows.values())
     print(f"every plan of this tree checked and VAL-valid: {valid}")
+    if args.hog and rows:
+        allowed = args.time_limit + max(0.1 * args.time_limit, 1.0)
+        for name, at in ((args.other_name, 0), ("this tree", 1)):
+            seconds = [float(str(pair[at]["seconds"])) for pair in rows.values()
+                       if "seconds" in pair[at]]  # fmt: skip
+            if seconds:
+                print(
+                    f"{name}: longest solve {max(seconds):.1f} s "
+                    f"(the limit's contract: {allowed:.1f} s)"
+                )
 
 
 if __name__ == "__main__":

@@ -25,7 +25,8 @@ fixes each stage's work from the time limit and the mission alone:
    first the search ``ga`` mode runs (within the goal
    allocation, from the same start), then one across the AUVs for
    :data:`_JOINT_IMPROVE_SHARE` of the seconds, so that ``joint`` mode keeps
-   ``ga`` mode's improved plan;
+   ``ga`` mode's improved plan; under the ceiling a search whose work
+   outlasts the clock stops where the later search's share begins;
 6. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
    mode) or over every AUV able to perform each group (``joint`` mode), with
    the best schedule so far as its complete hint: the bound, a proof of
@@ -946,11 +947,20 @@ def solve(
                 searches.append((allowed, _JOINT_IMPROVE_SHARE))
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
-        for search_allowed, share in searches:
+        for index, (search_allowed, share) in enumerate(searches):
             work = improve_work(share * planned)
             if stop_requested() or work <= 0:
                 break
             searched += share
+            # under the ceiling, a search whose work outlasts the clock (a
+            # slow or busy machine) stops where the later searches' shares
+            # begin, so that they still run; idle, its work ends first
+            later = sum(later_share for _, later_share in searches[index + 1 :])
+            stage_left = budget.until(max(0.0, budget.search_left() - later * planned))
+
+            def search_over(left: Callable[[], float] = stage_left) -> bool:
+                return stop_requested() or left() <= 0
+
             try:
                 improved = improve_schedule(
                     instance,
@@ -959,7 +969,7 @@ def solve(
                     seed=seed,
                     iterations=_IMPROVE_MAX_ITERATIONS,
                     workers=workers if work >= _CHAIN_MIN_WORK else 1,
-                    should_stop=stop_requested,
+                    should_stop=search_over,
                     params=ImproveParameters(
                         patience=_IMPROVE_PATIENCE, target=float(bound), max_work=work
                     ),

@@ -179,3 +179,42 @@ def test_joint_mode_with_one_auv_is_ga_mode(monkeypatch: pytest.MonkeyPatch) -> 
     assert joint.makespan_exact == ga.makespan_exact
     assert joint.plan == ga.plan
     assert joint.plan_valid is True and joint.mode == "joint"
+
+
+class _SlowTime:
+    """The ``time`` module as :mod:`cpfleet.budget` sees it, on a machine where
+    every reading of the clock takes ``step`` seconds."""
+
+    def __init__(self, step: float) -> None:
+        self.now = 0.0
+        self.step = step
+
+    def perf_counter(self) -> float:
+        self.now += self.step
+        return self.now
+
+
+def test_under_the_ceiling_a_slow_search_leaves_the_later_one_its_share(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import cpfleet.pipeline as pipeline
+
+    real = pipeline.improve_schedule
+    searches: list[Any] = []
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        outcome = real(*args, **kwargs)
+        searches.append(outcome)
+        return outcome
+
+    monkeypatch.setattr(pipeline, "improve_schedule", spy)
+    monkeypatch.setattr(importlib.import_module("cpfleet.budget"), "time", _SlowTime(0.002))
+    mission = load_preset("problem_1", 3)
+    result = solve(mission, "joint", time_limit=6, seed=0, workers=1, energy_model="domain")
+    # the search within the allocation outlasts the clock and is stopped at
+    # its share's end; the one across the AUVs then still runs
+    assert len(searches) == 2
+    within, across = searches
+    assert within.stopped and within.iterations > 0
+    assert across.iterations > 0
+    assert result.plan_valid is True
