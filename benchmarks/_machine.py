@@ -1,9 +1,14 @@
-"""The machine a benchmark ran on, as one line (imported by the benchmark scripts)."""
+"""The machine a benchmark ran on, as one line, and the load a benchmark may run
+beside (imported by the benchmark scripts)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
+import subprocess
+import sys
+from collections.abc import Iterator
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -36,3 +41,16 @@ def describe() -> str:
         f"OR-Tools {_version('ortools')}, cpfleet {_version('cpfleet')}; "
         f"load average (1, 5, 15 min) {load}"
     )
+
+
+@contextlib.contextmanager
+def busy_processes(n: int) -> Iterator[None]:
+    """``n`` processes that each keep a core busy while the block runs (the load
+    of a shared machine), killed when it ends."""
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
+    try:
+        yield
+    finally:
+        for p in hogs:
+            p.kill()
+            p.wait()

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import os
 import statistics
 import subprocess
@@ -47,7 +46,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import describe
+from _machine import busy_processes, describe
 
 from cpfleet.val import run_val
 
@@ -78,11 +77,6 @@ with open(folder + "/problem.pddl", "w") as f:
 print(json.dumps({"makespan": r.makespan, "bound": float(r.lower_bound),
                   "seconds": r.solve_seconds, "valid": r.plan_valid}))
 """
-
-
-def _spin() -> None:  # pragma: no cover - a load generator
-    while True:
-        pass
 
 
 def _solve(
@@ -209,14 +203,8 @@ def main() -> None:
     args = parser.parse_args()
     if (args.other is None) == (args.other_table is None):
         parser.error("give one of --other and --other-table")
-    hogs = [multiprocessing.Process(target=_spin, daemon=True) for _ in range(args.hog)]
-    for h in hogs:
-        h.start()
-    try:
+    with busy_processes(args.hog):
         _run(args, parser)
-    finally:
-        for h in hogs:
-            h.terminate()
 
 
 def _run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:

@@ -35,14 +35,13 @@ import argparse  # noqa: E402
 import functools  # noqa: E402
 import importlib  # noqa: E402
 import json  # noqa: E402
-import subprocess  # noqa: E402
 import sys  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 from dataclasses import dataclass, field  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
-from _machine import describe  # noqa: E402
+from _machine import busy_processes, describe  # noqa: E402
 
 #: Modules the ``solve`` command imports (most of them lazily, inside the command).
 IMPORTS = (
@@ -179,21 +178,12 @@ class Phases:
         return missing
 
 
-def _hogs(n: int) -> list[subprocess.Popen[bytes]]:
-    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
-
-
 def _measure(argv: list[str], hog: int) -> dict[str, Any]:
     import os
 
     load0 = os.getloadavg()
-    hogs = _hogs(hog)  # beside the imports too
-    try:
+    with busy_processes(hog):  # beside the imports too
         return _measured(argv, hog, load0)
-    finally:
-        for p in hogs:
-            p.kill()
-            p.wait()
 
 
 def _measured(argv: list[str], hog: int, load0: tuple[float, float, float]) -> dict[str, Any]:

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import subprocess
 import sys
 import tempfile
@@ -26,12 +25,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import describe
-
-
-def _spin() -> None:  # pragma: no cover - a load generator
-    while True:
-        pass
+from _machine import busy_processes, describe
 
 
 def _cases(folder: Path) -> list[tuple[str, list[str], float]]:
@@ -65,43 +59,36 @@ def main() -> None:
     parser.add_argument("--paper-cells", action="store_true", help="three paper cells at 30 s")
     args = parser.parse_args()
     print(describe())
-    hogs = [multiprocessing.Process(target=_spin, daemon=True) for _ in range(args.hog)]
-    for h in hogs:
-        h.start()
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            folder = Path(tmp)
-            print(f"busy processes beside the runs: {args.hog}")
-            print(
-                "| case | limit s | process s | solve_seconds | overrun s | allowed s | ok "
-                "| makespan s |"
-            )
-            print("|---|---|---|---|---|---|---|---|")
-            cases = _paper_cells() if args.paper_cells else _cases(folder)
-            for name, mission, limit in cases:
-                for _ in range(args.repeat):
-                    report = folder / "r.json"
-                    t0 = time.perf_counter()
-                    subprocess.run(
-                        ["cpfleet", "solve", *mission, "--time-limit", str(limit),
-                         "--workers", "2", "--quiet", "--plan-out", str(folder / "p.txt"),
-                         "--report-out", str(report)],
-                        check=False, capture_output=True,
-                    )  # fmt: skip
-                    process = time.perf_counter() - t0
-                    data = json.loads(report.read_text(encoding="utf-8"))
-                    seconds = data["solve_seconds"]
-                    makespan = data.get("makespan")
-                    allowed = max(0.1 * limit, 1.0)
-                    over = seconds - limit
-                    print(
-                        f"| {name} | {limit:.0f} | {process:.2f} | {seconds:.2f} | "
-                        f"{over:+.2f} | {allowed:.1f} | {'yes' if over <= allowed else 'NO'} | "
-                        f"{makespan if makespan is None else f'{makespan:.3f}'} |"
-                    )
-    finally:
-        for h in hogs:
-            h.terminate()
+    with busy_processes(args.hog), tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        print(f"busy processes beside the runs: {args.hog}")
+        print(
+            "| case | limit s | process s | solve_seconds | overrun s | allowed s | ok "
+            "| makespan s |"
+        )
+        print("|---|---|---|---|---|---|---|---|")
+        cases = _paper_cells() if args.paper_cells else _cases(folder)
+        for name, mission, limit in cases:
+            for _ in range(args.repeat):
+                report = folder / "r.json"
+                t0 = time.perf_counter()
+                subprocess.run(
+                    ["cpfleet", "solve", *mission, "--time-limit", str(limit),
+                     "--workers", "2", "--quiet", "--plan-out", str(folder / "p.txt"),
+                     "--report-out", str(report)],
+                    check=False, capture_output=True,
+                )  # fmt: skip
+                process = time.perf_counter() - t0
+                data = json.loads(report.read_text(encoding="utf-8"))
+                seconds = data["solve_seconds"]
+                makespan = data.get("makespan")
+                allowed = max(0.1 * limit, 1.0)
+                over = seconds - limit
+                print(
+                    f"| {name} | {limit:.0f} | {process:.2f} | {seconds:.2f} | "
+                    f"{over:+.2f} | {allowed:.1f} | {'yes' if over <= allowed else 'NO'} | "
+                    f"{makespan if makespan is None else f'{makespan:.3f}'} |"
+                )
 
 
 if __name__ == "__main__":

@@ -50,15 +50,16 @@ def test_the_default_solve_is_reproducible(monkeypatch: pytest.MonkeyPatch) -> N
     assert first.plan_valid is True
 
 
-class _RacingTime:
-    """The ``time`` module as :mod:`cpfleet.budget` sees it, on a machine so slow
-    that a minute passes between any two readings."""
+class _SlowTime:
+    """The ``time`` module as :mod:`cpfleet.budget` sees it, on a machine where
+    every reading of the clock takes ``step`` seconds."""
 
-    def __init__(self) -> None:
+    def __init__(self, step: float) -> None:
         self.now = 0.0
+        self.step = step
 
     def perf_counter(self) -> float:
-        self.now += 60.0
+        self.now += self.step
         return self.now
 
 
@@ -70,7 +71,7 @@ def test_without_a_ceiling_the_plan_does_not_depend_on_the_clock(
     options: dict[str, Any] = {"time_limit": 6, "seed": 0, "workers": 1, "energy_model": "domain"}
     monkeypatch.setattr(budget, "time", _FrozenTime())
     idle = solve(mission, **options)
-    monkeypatch.setattr(budget, "time", _RacingTime())
+    monkeypatch.setattr(budget, "time", _SlowTime(60.0))  # a minute per reading
     slow = solve(mission, ceiling=False, **options)
     assert idle.plan is not None and slow.plan is not None
     assert slow.plan.to_text(3) == idle.plan.to_text(3)
@@ -181,24 +182,10 @@ def test_joint_mode_with_one_auv_is_ga_mode(monkeypatch: pytest.MonkeyPatch) -> 
     assert joint.plan_valid is True and joint.mode == "joint"
 
 
-class _SlowTime:
-    """The ``time`` module as :mod:`cpfleet.budget` sees it, on a machine where
-    every reading of the clock takes ``step`` seconds."""
-
-    def __init__(self, step: float) -> None:
-        self.now = 0.0
-        self.step = step
-
-    def perf_counter(self) -> float:
-        self.now += self.step
-        return self.now
-
-
 def test_under_the_ceiling_a_slow_search_leaves_the_later_one_its_share(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    import cpfleet.pipeline as pipeline
-
+    pipeline = importlib.import_module("cpfleet.pipeline")
     real = pipeline.improve_schedule
     searches: list[Any] = []
 
