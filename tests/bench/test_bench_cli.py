@@ -147,8 +147,10 @@ def test_bench_paper_without_a_ceiling_solves_every_run_without_one(
     notes = (out / "table2.md").read_text()
     assert "Budget 0.5 s of work (no ceiling) per run" in notes
     assert "no ceiling" in (out / "paper.md").read_text()
+    assert [r["ceiling"] for r in read_csv(out / "runs.csv")] == ["false", "false"]
     capsys.readouterr()
     ceilings.clear()
     assert main([*argv, "--out", str(tmp_path / "with")]) == 0
     assert ceilings == [True, True]
     assert "no ceiling" not in (tmp_path / "with" / "table2.md").read_text()
+    assert [r["ceiling"] for r in read_csv(tmp_path / "with" / "runs.csv")] == ["true", "true"]

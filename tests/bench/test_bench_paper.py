@@ -129,6 +129,7 @@ def test_time_cell_tells_unsolved_runs_apart() -> None:
         mode="ga",
         time_limit=1.0,
         seed=0,
+        ceiling=True,
         status="feasible",
         solved=True,
         first_plan_s=0.25,

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from cpfleet.bench.runs import (
     RUN_COLUMNS,
     CpfleetRun,
@@ -75,6 +77,16 @@ def test_record_round_trips_through_csv(tmp_path: Path, tiny_run: CpfleetRun) ->
     (row,) = read_csv(path)
     assert RunRecord.from_row(row) == rec
     assert rec.relabel("other") == replace(rec, experiment="other")
+
+
+def test_a_row_without_the_ceiling_column_had_the_ceiling(tiny_run: CpfleetRun) -> None:
+    rec = record_of(tiny_run, experiment="t", problem="tiny", robots=1, time_limit=1.0, seed=0)
+    assert rec.ceiling is True
+    row = {k: "" if v is None else str(v).lower() for k, v in rec.to_row().items()}
+    assert RunRecord.from_row({k: v for k, v in row.items() if k != "ceiling"}).ceiling is True
+    assert RunRecord.from_row({**row, "ceiling": "false"}).ceiling is False
+    with pytest.raises(ValueError, match="ceiling: expected true or false, got 'sometimes'"):
+        RunRecord.from_row({**row, "ceiling": "sometimes"})
 
 
 def test_record_of_a_rejected_plan_is_unsolved(tiny_run: CpfleetRun) -> None:

@@ -262,7 +262,9 @@ class RunCache:
                 use_val=c.use_val,
             )
         except Exception as exc:  # a crashing solve is a measured failure, not the end
-            record = error_record(exc, mode=mode, seconds=time.perf_counter() - t0, **labels)
+            record = error_record(
+                exc, mode=mode, seconds=time.perf_counter() - t0, ceiling=c.ceiling, **labels
+            )
             cached = _CachedRun(record, mission, None)
         else:
             record = record_of(run, **labels)

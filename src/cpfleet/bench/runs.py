@@ -177,6 +177,7 @@ RUN_COLUMNS: tuple[str, ...] = (
     "mode",
     "time_limit",
     "seed",
+    "ceiling",
     "status",
     "solved",
     "first_plan_s",
@@ -214,6 +215,11 @@ class RunRecord:
         cpfleet's solve mode, ``ga`` or ``joint``.
     time_limit, seed
         The budget (s) and seed of the solve.
+    ceiling
+        Whether the time limit was a ceiling on the wall clock (``False``:
+        it only sized the stages' work; :func:`cpfleet.pipeline.solve`'s
+        ``ceiling``).  Rows of files written before the column read ``True``:
+        every solve had the ceiling then.
     status
         cpfleet's status (``optimal``, ``feasible``, ``infeasible``, ``unknown``).
     solved
@@ -246,6 +252,7 @@ class RunRecord:
     mode: str
     time_limit: float
     seed: int
+    ceiling: bool
     status: str
     solved: bool
     first_plan_s: float | None
@@ -280,6 +287,7 @@ class RunRecord:
             mode=row["mode"],
             time_limit=float(row["time_limit"]),
             seed=int(row["seed"]),
+            ceiling=_ceiling(row.get("ceiling")),
             status=row["status"],
             solved=bool(as_bool(row["solved"])),
             first_plan_s=as_float(row["first_plan_s"]),
@@ -302,6 +310,15 @@ class RunRecord:
 
 
 assert tuple(f.name for f in fields(RunRecord)) == RUN_COLUMNS
+
+
+def _ceiling(cell: str | None) -> bool:
+    """A row's ``ceiling``: ``True`` when the column is absent or empty."""
+    try:
+        value = as_bool(cell)
+    except ValueError as exc:
+        raise ValueError(f"ceiling: {exc}") from None
+    return True if value is None else value
 
 
 @dataclass(frozen=True)
@@ -411,6 +428,7 @@ def record_of(
         mode=r.mode,
         time_limit=float(time_limit),
         seed=seed,
+        ceiling=bool(r.parameters.get("ceiling", True)),
         status=r.status.value,
         solved=run.solved,
         first_plan_s=r.first_solution_seconds if has_plan else None,
@@ -440,8 +458,13 @@ def error_record(
     time_limit: float,
     seed: int,
     seconds: float,
+    ceiling: bool = True,
 ) -> RunRecord:
-    """The record of a run whose solve raised ``exc``: status ``error``, unsolved."""
+    """The record of a run whose solve raised ``exc``: status ``error``, unsolved.
+
+    ``ceiling`` is the one the solve was asked for (there is no result to
+    read it from).
+    """
     return RunRecord(
         experiment=experiment,
         problem=problem,
@@ -451,6 +474,7 @@ def error_record(
         mode=mode,
         time_limit=float(time_limit),
         seed=seed,
+        ceiling=ceiling,
         status="error",
         solved=False,
         first_plan_s=None,
