@@ -108,7 +108,7 @@ def _search(single: Case, seed: int, iterations: int, max_work: int | None = Non
         allowed=single.allocation.allowed(),
         seed=seed,
         iterations=iterations,
-        params=ImproveParameters(cycle=60, max_work=max_work),
+        params=ImproveParameters(cycle=60, max_work=max_work, descent_share=0.0),
     )
 
 
@@ -291,7 +291,8 @@ def test_a_round_ended_by_patience_restarts_while_work_is_left(single: Case) -> 
     def run(max_work: int | None) -> ImproveResult:
         return improve_schedule(
             single.instance, single.start, allowed=single.allocation.allowed(), seed=2,
-            iterations=10**6, params=ImproveParameters(patience=40, max_work=max_work),
+            iterations=10**6,
+            params=ImproveParameters(patience=40, max_work=max_work, descent_share=0.0),
         )  # fmt: skip
 
     alone = run(None)  # round 0 only: patience ends the search
@@ -464,4 +465,58 @@ def test_the_exact_repair_runs_where_its_programmes_are_cheap(demo: Case, single
     assert "repair:exact" not in across.operators
     assert set(across.operators) == {f"repair:{r}" for r in REPAIR_OPERATORS if r != "exact"} | {
         f"destroy:{d}" for d in DESTROY_OPERATORS
-    } | {"local-search"}
+    } | {"local-search", "descent"}
+
+
+def test_the_descent_ends_the_search_in_the_work_the_rounds_leave(single: Case) -> None:
+    """With a work budget, a quarter of it is the relocation descent's, from the best round."""
+    budget = 60_000
+
+    def run(share: float, workers: int = 1) -> ImproveResult:
+        return improve_schedule(
+            single.instance, single.start, allowed=single.allocation.allowed(), seed=4,
+            iterations=10**6, workers=workers,
+            params=ImproveParameters(max_work=budget, descent_share=share),
+        )  # fmt: skip
+
+    rounds_only, with_descent, again = run(0.0), run(0.25), run(0.25)
+    assert rounds_only.operators["descent"].used == 0
+    descent = with_descent.operators["descent"]
+    assert descent.used > 0
+    assert descent.accepted == descent.improved >= descent.best
+    # the rounds stop at three quarters of the work; the descent at the budget
+    assert with_descent.iterations < rounds_only.iterations
+    assert budget <= with_descent.work < 1.01 * budget  # one programme is < 1 % of it
+    # here the descent finds a move the rounds did not (24 153.6 -> 24 122.6 s)
+    assert with_descent.makespan < rounds_only.makespan
+    assert (with_descent.makespan, with_descent.trace, with_descent.work) == (
+        again.makespan,
+        again.trace,
+        again.work,
+    )
+    assert _routes(with_descent.schedule) == _routes(again.schedule)
+    _assert_valid(single, with_descent)
+    two = [run(0.25, workers=2), run(0.25, workers=2)]
+    assert two[0].makespan == two[1].makespan <= with_descent.makespan
+    assert _routes(two[0].schedule) == _routes(two[1].schedule)
+
+
+def test_a_pure_descent_reaches_a_local_optimum_of_single_relocations(single: Case) -> None:
+    """``descent_share=1``: no destroy-repair iteration, only the descent; what it
+    returns no relocation within the window shortens."""
+    params = ImproveParameters(max_work=10**9, descent_share=1.0, descent_window=3)
+    result = improve_schedule(
+        single.instance, single.start, allowed=single.allocation.allowed(), seed=0,
+        iterations=10**6, params=params,
+    )  # fmt: skip
+    assert result.iterations == 0
+    assert result.makespan < result.start_makespan
+    assert result.operators["descent"].best > 0
+    _assert_valid(single, result)
+    # from its own result, the descent takes nothing more
+    again = improve_schedule(
+        single.instance, result.schedule, allowed=single.allocation.allowed(), seed=0,
+        iterations=10**6, params=params,
+    )  # fmt: skip
+    assert again.operators["descent"].accepted == 0
+    assert again.makespan == result.makespan

@@ -116,8 +116,28 @@ Rounds
     worker): each of four rounds stops after about a quarter of the work,
     and the third one's plan is 1.0 % shorter than the first's (24 361 to
     24 123 s).  Each round is a prefix
-    of the same round under a larger budget, so more budget is still never
-    worse.
+    of the same round under a larger budget, so more budget never gives a
+    worse best round (the descent below starts from it, and its result need
+    not fall with every larger budget).
+Descent
+    With a work budget (``max_work``), the rounds have ``1 - descent_share``
+    of it, and the chain ends with a first-improvement descent from the best
+    round's best solution in what they leave: each visit in turn, in fleet
+    and route order, is moved to each position up to ``descent_window``
+    places either side in its own route (nearest first) and, where
+    ``allowed`` lets it move, to the positions around the visit nearest to it
+    in each other route; every candidate is re-planned by the station
+    programme and timed by the exact dispatch like a destroy-repair
+    candidate, and the first that lowers ``(makespan, cost)`` is taken.  The
+    passes repeat until one takes nothing (or the work is spent).  It finds
+    the single moves the travel-priced insertions miss: a visit moved before
+    a refuel so that the refuel comes earlier and frees the ASV for another
+    AUV.  Measured on the ALNS's 30 s plans of the paper's cells (domain
+    energy model, window 8): problem_3 with 2 AUVs 16 962.5 to 16 908.4 s
+    in 1 018 candidates, problem_5 with 2 AUVs 25 630.4 to 25 147.3 s
+    (2 940), problem_6 with 2 AUVs in joint mode 25 331.0 to 25 126.1 s
+    (11 209); problem_1 to problem_4 with one AUV are already at a local
+    optimum of it.
 Adaptive weights
     Destroy and repair operators are drawn by roulette wheel on their weights;
     a pair scores 33 for a new best, 9 for an improvement of the current
@@ -262,6 +282,11 @@ class ImproveParameters:
     max_work
         Stop a chain once its work (:attr:`ImproveResult.work`) reaches this
         (``None``: never); machine-free, so the stop is reproducible.
+    descent_share, descent_window
+        The relocation descent that ends each chain (see "Descent" in the
+        module docstring): the share of ``max_work`` kept for it (``0``: no
+        descent), and how many positions either side of a visit (or of the
+        nearest visit of another route) it tries.
     """
 
     min_remove: int = 2
@@ -285,6 +310,8 @@ class ImproveParameters:
     patience: int | None = None
     target: float | None = None
     max_work: int | None = None
+    descent_share: float = 0.25
+    descent_window: int = 8
 
 
 @dataclass(frozen=True)
@@ -729,6 +756,7 @@ class _Chain:
         exact = not wide and not across and longest <= params.exact_max_visits
         self.repair = {name: _Stats() for name in REPAIR_OPERATORS if name != "exact" or exact}
         self.local = _Stats()
+        self.descent = _Stats()
         self.visits = sum(len(o) for o in orders.values())
 
     # -- data ------------------------------------------------------------------
@@ -1268,6 +1296,7 @@ class _Chain:
         operators = {f"destroy:{k}": v.frozen() for k, v in self.destroy.items()}
         operators.update({f"repair:{k}": v.frozen() for k, v in self.repair.items()})
         operators["local-search"] = self.local.frozen()
+        operators["descent"] = self.descent.frozen()
         return _ChainOutcome(
             routes=routes,
             makespan=self.best_key[0],
@@ -1317,6 +1346,94 @@ class _Chain:
             self.local.accepted += 1
             self.local.improved += 1
             self.local.best += 1
+
+    def _relocations(self, a: str, i: int) -> list[tuple[str, int]]:
+        """Where the descent tries the visit at position ``i`` of ``a``'s order:
+        ``(AUV, position in its order without the visit)``, nearest first."""
+        w = self.params.descent_window
+        order = self.current.orders[a]
+        g = order[i]
+        out = [
+            (a, j)
+            for d in range(1, w + 1)
+            for j in (i - d, i + d)
+            if 0 <= j < len(order)  # the gaps of the order without the visit
+        ]
+        for b in self.hosts[g]:
+            if b == a:
+                continue
+            other = self.current.orders[b]
+            if not other:
+                out.append((b, 0))
+                continue
+            index, matrix = self.index[b], self.matrix[b]
+            here = index[self.waypoint[g]]
+            near = min(
+                range(len(other)), key=lambda k: matrix[index[self.waypoint[other[k]]], here]
+            )
+            lo, hi = max(0, near - w // 2), min(len(other), near + w // 2 + 1)
+            out.extend((b, j) for j in range(lo, hi + 1))
+        return out
+
+    def descend(
+        self,
+        max_work: int | None,
+        should_stop: Callable[[], bool] | None,
+        on_best: Callable[[int, int], None] | None,
+        iteration: int,
+    ) -> bool:
+        """First-improvement relocation descent from the best solution (see
+        "Descent" in the module docstring); whether ``should_stop`` ended it."""
+        stats = self.descent
+        target_ms = None if self.params.target is None else math.floor(self.params.target * 1000)
+        self.current = self.best if self.best is not None else self.start
+        moved = True
+        while moved:
+            moved = False
+            for a in self.names:
+                i = 0
+                while i < len(self.current.orders[a]):
+                    cur = self.current
+                    order = cur.orders[a]
+                    g = order[i]
+                    rest = order[:i] + order[i + 1 :]
+                    for b, j in self._relocations(a, i):
+                        if should_stop is not None and should_stop():
+                            return True
+                        if max_work is not None and self.work >= max_work:
+                            return False
+                        if target_ms is not None and self.best_key[0] <= target_ms:
+                            return False
+                        orders = dict(cur.orders)
+                        if b == a:
+                            orders[a] = (*rest[:j], g, *rest[j:])
+                        else:
+                            orders[a] = rest
+                            orders[b] = (*cur.orders[b][:j], g, *cur.orders[b][j:])
+                        stats.used += 1
+                        candidate = self._evaluate(orders)
+                        if candidate is None or (candidate.makespan, candidate.cost) >= (
+                            cur.makespan,
+                            cur.cost,
+                        ):
+                            continue
+                        if not self._exact(candidate):
+                            continue
+                        stats.accepted += 1
+                        stats.improved += 1
+                        self.current = candidate
+                        key = (candidate.makespan, candidate.cost)
+                        if key < self.best_key:
+                            stats.best += 1
+                            self.best = candidate
+                            self.best_key = key
+                            self.trace.append((iteration, candidate.makespan))
+                            if on_best is not None:
+                                on_best(iteration, candidate.makespan)
+                        moved = True
+                        break
+                    i += 1
+        return False
 
 
 # ---------------------------------------------------------------------------
@@ -1399,9 +1516,19 @@ def _run_rounds(
     weights are the last round's) and a trace of the
     chain's new bests over its cumulated iterations; ``on_best`` hears only
     those.
+
+    With ``max_work`` and ``descent_share > 0`` the rounds have ``1 -
+    descent_share`` of the work, and the relocation descent from the best
+    round's best solution what they leave; it is skipped when
+    ``should_stop`` ended a round or the best reached ``target``.
     """
+    total = params.max_work
+    descent = total is not None and params.descent_share > 0
+    if total is not None and descent:
+        params = replace(params, max_work=total - math.floor(total * params.descent_share))
     done = evaluations = work = 0
     best: _ChainOutcome | None = None
+    best_chain: _Chain | None = None
     trace: list[tuple[int, int]] = []
     operators: dict[str, OperatorStats] = {}
     round_ = 0
@@ -1440,6 +1567,7 @@ def _run_rounds(
                 trace.append((offset + it, makespan))
         if best is None or outcome.makespan < best.makespan:
             best = outcome
+            best_chain = chain
         patience_ended = (
             params.patience is not None
             and outcome.iterations < iterations - offset
@@ -1455,13 +1583,36 @@ def _run_rounds(
         ):
             break
         round_ += 1
+    stopped = outcome.stopped
+    reached = params.target is not None and best.makespan <= math.floor(params.target * 1000)
+    if descent and best_chain is not None and best_chain.visits and not stopped and not reached:
+        before_work, before_evaluations = best_chain.work, best_chain.evaluations
+        limit = before_work + max(0, (total or 0) - work)
+        descent_floor = best.makespan
+
+        def descent_best(_iteration: int, makespan: int) -> None:
+            nonlocal descent_floor
+            if makespan < descent_floor:
+                descent_floor = makespan
+                trace.append((done, makespan))
+                if on_best is not None:
+                    on_best(done, makespan)
+
+        stopped = best_chain.descend(limit, should_stop, descent_best, done)
+        work += best_chain.work - before_work
+        evaluations += best_chain.evaluations - before_evaluations
+        operators["descent"] = best_chain.descent.frozen()
+        if best_chain.best is not None and best_chain.best_key[0] < best.makespan:
+            best = replace(
+                best, routes=dict(best_chain.best.routes), makespan=best_chain.best_key[0]
+            )
     return replace(
         best,
         iterations=done,
         evaluations=evaluations,
         operators=operators,
         trace=tuple(trace),
-        stopped=outcome.stopped,
+        stopped=stopped,
         work=work,
         rounds=round_ + 1,
     )
