@@ -25,8 +25,10 @@ fixes each stage's work from the time limit and the mission alone:
    first the search ``ga`` mode runs (within the goal
    allocation, from the same start), then one across the AUVs for
    :data:`_JOINT_IMPROVE_SHARE` of the seconds, so that ``joint`` mode keeps
-   ``ga`` mode's improved plan; under the ceiling a search whose work
-   outlasts the clock stops where the later search's share begins;
+   ``ga`` mode's improved plan; then the polish, a relocation descent
+   from the best plan so far (:data:`_POLISH_SHARE`, with a search across
+   the AUVs :data:`_JOINT_POLISH_SHARE`); under the ceiling a search whose
+   work outlasts the clock stops where the later searches' shares begin;
 6. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
    mode) or over every AUV able to perform each group (``joint`` mode), with
    the best schedule so far as its complete hint: the bound, a proof of
@@ -377,13 +379,32 @@ _HEURISTIC_SHARE = 0.5
 _IMPROVE_SHARE = 0.6
 
 #: In ``joint`` mode, the share of the search across the AUVs that follows the
-#: one within the allocation; CP-SAT has what the two leave.  Below 0.25 it
-#: costs joint plans: 0.2 lengthened problem_6 with 2 AUVs by 1.4 %.  0.35
-#: against 0.25 on the 12 paper cells with 2 and 3 AUVs (30 s, 2 workers,
-#: seed 0, no ceiling): shorter in 3 (problem_4 with 3 AUVs, problem_5 with 2
-#: and 3), never longer; the search wins 7 of the 12 over the one within the
-#: allocation, CP-SAT none (it only ties problem_1 with 2 AUVs).
-_JOINT_IMPROVE_SHARE = 0.35
+#: one within the allocation; the polish and CP-SAT have what the two leave.
+#: Below 0.25 it costs joint plans: 0.2 lengthened problem_6 with 2 AUVs by
+#: 1.4 %.  0.35 against 0.25 on the 12 paper cells with 2 and 3 AUVs (30 s,
+#: 2 workers, seed 0, no ceiling): shorter in 3 (problem_4 with 3 AUVs,
+#: problem_5 with 2 and 3), never longer; the search wins 7 of the 12 over the
+#: one within the allocation, CP-SAT none (it only ties problem_1 with 2
+#: AUVs).  0.35 until the polish took 0.05 of it.
+_JOINT_IMPROVE_SHARE = 0.30
+
+#: Share of the planned seconds for the polish that follows the searches: a
+#: relocation descent (``descent_share=1``, see "Descent" in
+#: :mod:`cpfleet.planning.improve`) from the best plan so far, across the AUVs
+#: in ``joint`` mode; CP-SAT's share shrinks by as much.  Measured on the 36
+#: paper cells (30 s, 2 workers, seed 0, no ceiling, domain energy model)
+#: against the searches alone (the search across then 0.35): never longer,
+#: shorter in 9 (problem_3 with
+#: 2 AUVs in joint mode 16 962.5 -> 16 908.4 s, ga mode's plan; problem_5
+#: with one AUV 45 846 -> 45 629; problem_6 with 2 AUVs in joint mode
+#: 25 331 -> 25 218).  A descent inside each search instead (a quarter of its
+#: work) lengthened problem_2 with 2 AUVs in ga mode by 3.3 %: the search
+#: needs its work.
+_POLISH_SHARE = 0.10
+
+#: In ``joint`` mode with a search across the AUVs, the polish's share (it and
+#: the search across, 0.30 since, share what the search across had alone).
+_JOINT_POLISH_SHARE = 0.05
 
 #: Share of the planned seconds of which the routing relaxation's
 #: deterministic budget is :data:`RELAXATION_SHARE` (at most
@@ -935,19 +956,24 @@ def solve(
     # In joint mode a search within the goal allocation comes first, from the
     # same start: the one ga mode runs, so that joint mode keeps its plan;
     # then one across the AUVs in its own, smaller share, unless no group
-    # may move (one AUV): it would repeat the first, and CP-SAT keeps ga
-    # mode's share.
+    # may move (one AUV): it would repeat the first, and the polish and
+    # CP-SAT keep ga mode's shares.
     searched = 0.0  # the shares of the planned seconds the searches were given
     if "improve" in stages and heuristic_schedule is not None and not stop_requested():
-        searches = [(allowed, _IMPROVE_SHARE)]
+        # (allowed groups, share of the planned seconds, polish)
+        searches = [(allowed, _IMPROVE_SHARE, False)]
         if mode != "ga":
             within = allocation.allowed()
-            searches = [(within, _IMPROVE_SHARE)]
+            searches = [(within, _IMPROVE_SHARE, False)]
             if _as_sets(within) != _as_sets(allowed):
-                searches.append((allowed, _JOINT_IMPROVE_SHARE))
+                searches.append((allowed, _JOINT_IMPROVE_SHARE, False))
+        # polish: the relocation descent from the best plan of the searches
+        # (with one search, ga mode's share, so that joint mode repeats ga's)
+        polish_share = _JOINT_POLISH_SHARE if len(searches) > 1 else _POLISH_SHARE
+        searches.append((allowed, polish_share, True))
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
-        for index, (search_allowed, share) in enumerate(searches):
+        for index, (search_allowed, share, polish) in enumerate(searches):
             work = improve_work(share * planned)
             if stop_requested() or work <= 0:
                 break
@@ -955,7 +981,7 @@ def solve(
             # under the ceiling, a search whose work outlasts the clock (a
             # slow or busy machine) stops where the later searches' shares
             # begin, so that they still run; idle, its work ends first
-            later = sum(later_share for _, later_share in searches[index + 1 :])
+            later = sum(later_share for _, later_share, _ in searches[index + 1 :])
             stage_left = budget.until(max(0.0, budget.search_left() - later * planned))
 
             def search_over(left: Callable[[], float] = stage_left) -> bool:
@@ -964,14 +990,18 @@ def solve(
             try:
                 improved = improve_schedule(
                     instance,
-                    start_schedule,
+                    heuristic_schedule if polish else start_schedule,
                     allowed=search_allowed,
                     seed=seed,
                     iterations=_IMPROVE_MAX_ITERATIONS,
-                    workers=workers if work >= _CHAIN_MIN_WORK else 1,
+                    # the descent draws nothing at random: one chain
+                    workers=workers if work >= _CHAIN_MIN_WORK and not polish else 1,
                     should_stop=search_over,
                     params=ImproveParameters(
-                        patience=_IMPROVE_PATIENCE, target=float(bound), max_work=work
+                        patience=_IMPROVE_PATIENCE,
+                        target=float(bound),
+                        max_work=work,
+                        descent_share=1.0 if polish else 0.0,
                     ),
                     progress=lambda _it, makespan: report("improve", float(makespan), None),
                 )

@@ -120,9 +120,11 @@ Rounds
     worse best round (the descent below starts from it, and its result need
     not fall with every larger budget).
 Descent
-    With a work budget (``max_work``), the rounds have ``1 - descent_share``
-    of it, and the chain ends with a first-improvement descent from the best
-    round's best solution in what they leave: each visit in turn, in fleet
+    With a work budget (``max_work``) and ``descent_share > 0``, the rounds
+    have ``1 - descent_share`` of it, and the chain ends with a
+    first-improvement descent from the best round's best solution in what
+    they leave (``descent_share=1``: the descent alone, from the start
+    schedule; the pipeline's polish): each visit in turn, in fleet
     and route order, is moved to each position up to ``descent_window``
     places either side in its own route (nearest first) and, where
     ``allowed`` lets it move, to the positions around the visit nearest to it
@@ -132,8 +134,8 @@ Descent
     passes repeat until one takes nothing (or the work is spent).  It finds
     the single moves the travel-priced insertions miss: a visit moved before
     a refuel so that the refuel comes earlier and frees the ASV for another
-    AUV.  Measured on the ALNS's 30 s plans of the paper's cells (domain
-    energy model, window 8): problem_3 with 2 AUVs 16 962.5 to 16 908.4 s
+    AUV.  Measured from the ALNS's 30 s plans of the paper's cells (domain
+    energy model, window 8, the descent to its end): problem_3 with 2 AUVs 16 962.5 to 16 908.4 s
     in 1 018 candidates, problem_5 with 2 AUVs 25 630.4 to 25 147.3 s
     (2 940), problem_6 with 2 AUVs in joint mode 25 331.0 to 25 126.1 s
     (11 209); problem_1 to problem_4 with one AUV are already at a local
@@ -310,7 +312,7 @@ class ImproveParameters:
     patience: int | None = None
     target: float | None = None
     max_work: int | None = None
-    descent_share: float = 0.25
+    descent_share: float = 0.0
     descent_window: int = 8
 
 
