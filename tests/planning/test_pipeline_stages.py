@@ -168,15 +168,15 @@ def test_joint_mode_with_one_auv_is_ga_mode(monkeypatch: pytest.MonkeyPatch) -> 
     real = pipeline.improve_schedule
 
     def counted(*args: Any, **kwargs: Any) -> Any:
-        searches.append("search")
+        searches.append("polish" if kwargs["params"].descent_share == 1.0 else "search")
         return real(*args, **kwargs)
 
     monkeypatch.setattr(pipeline, "improve_schedule", counted)
     mission = load_preset("problem_1", 1)
     ga = solve(mission, mode="ga", time_limit=6, seed=0, workers=1, energy_model="domain")
-    assert searches == ["search"]
+    assert searches == ["search", "polish"]
     joint = solve(mission, mode="joint", time_limit=6, seed=0, workers=1, energy_model="domain")
-    assert searches == ["search", "search"]  # one each
+    assert searches == ["search", "polish"] * 2  # one search and one polish each
     assert joint.makespan_exact == ga.makespan_exact
     assert joint.plan == ga.plan
     assert joint.plan_valid is True and joint.mode == "joint"
@@ -199,9 +199,11 @@ def test_under_the_ceiling_a_slow_search_leaves_the_later_one_its_share(
     mission = load_preset("problem_1", 3)
     result = solve(mission, "joint", time_limit=6, seed=0, workers=1, energy_model="domain")
     # the search within the allocation outlasts the clock and is stopped at
-    # its share's end; the one across the AUVs then still runs
-    assert len(searches) == 2
-    within, across = searches
+    # its share's end; the one across the AUVs then still runs, and the
+    # polish (a descent: no destroy-repair iterations) after it
+    assert len(searches) == 3
+    within, across, polish = searches
     assert within.stopped and within.iterations > 0
     assert across.iterations > 0
+    assert polish.iterations == 0
     assert result.plan_valid is True
