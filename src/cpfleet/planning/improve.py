@@ -1379,7 +1379,7 @@ class _Chain:
 
     def descend(
         self,
-        max_work: int | None,
+        max_work: int,
         should_stop: Callable[[], bool] | None,
         on_best: Callable[[int, int], None] | None,
         iteration: int,
@@ -1402,7 +1402,7 @@ class _Chain:
                     for b, j in self._relocations(a, i):
                         if should_stop is not None and should_stop():
                             return True
-                        if max_work is not None and self.work >= max_work:
+                        if self.work >= max_work:
                             return False
                         if target_ms is not None and self.best_key[0] <= target_ms:
                             return False
@@ -1524,9 +1524,9 @@ def _run_rounds(
     round's best solution what they leave; it is skipped when
     ``should_stop`` ended a round or the best reached ``target``.
     """
-    total = params.max_work
-    descent = total is not None and params.descent_share > 0
-    if total is not None and descent:
+    # the whole work when a descent follows the rounds (None: no descent)
+    total = params.max_work if params.descent_share > 0 else None
+    if total is not None:
         params = replace(params, max_work=total - math.floor(total * params.descent_share))
     done = evaluations = work = 0
     best: _ChainOutcome | None = None
@@ -1587,18 +1587,23 @@ def _run_rounds(
         round_ += 1
     stopped = outcome.stopped
     reached = params.target is not None and best.makespan <= math.floor(params.target * 1000)
-    if descent and best_chain is not None and best_chain.visits and not stopped and not reached:
+    if (
+        total is not None
+        and best_chain is not None
+        and best_chain.visits
+        and not (stopped or reached)
+    ):
         before_work, before_evaluations = best_chain.work, best_chain.evaluations
-        limit = before_work + max(0, (total or 0) - work)
+        limit = before_work + max(0, total - work)
         descent_floor = best.makespan
 
-        def descent_best(_iteration: int, makespan: int) -> None:
+        def descent_best(iteration: int, makespan: int) -> None:
             nonlocal descent_floor
             if makespan < descent_floor:
                 descent_floor = makespan
-                trace.append((done, makespan))
+                trace.append((iteration, makespan))
                 if on_best is not None:
-                    on_best(done, makespan)
+                    on_best(iteration, makespan)
 
         stopped = best_chain.descend(limit, should_stop, descent_best, done)
         work += best_chain.work - before_work
