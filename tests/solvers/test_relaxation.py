@@ -17,12 +17,14 @@ from cpfleet.solvers.ortools import solve_cp
 from cpfleet.solvers.ortools.ordering import relaxed_orders
 from cpfleet.solvers.ortools.relaxation import (
     RefuelTerms,
+    StoreTerms,
     asv_bound,
     least_sends,
     metric_closure,
     refuel_detours,
     refuel_stops,
     relaxation_bound,
+    store_walk_bound,
     walk_bound,
 )
 
@@ -65,6 +67,69 @@ def test_walk_bound_on_a_line() -> None:
     assert busy is not None and busy.length == 30
 
 
+def _stores(image: list[int], capacity: int, starts: int = 1) -> StoreTerms:
+    return StoreTerms(
+        image=image,
+        sample=[0] * len(image),
+        image_capacity=capacity,
+        sample_capacity=5,
+        initial_image=[0] * starts,
+        initial_sample=[0] * starts,
+    )
+
+
+def test_store_walk_bound_splits_a_cluster_the_store_cannot_hold() -> None:
+    # start and TC at 0, three images at 100, one at -100, a store of two
+    xs = np.array([0.0, 100.0, -100.0])
+    closure = np.abs(xs[:, None] - xs[None, :])
+    nodes = [1, 1, 1, 2]
+    # one run is enough for the count: 0 -> 100 (x3) -> TC -> -100
+    plain = walk_bound([0], nodes, 0, 1, [False], closure, time_limit=1.0)
+    assert plain is not None and plain.optimal and plain.length == 300
+    # but a segment holds two images: the cluster is split by the run, and
+    # one of its visits is reached from the far side (0 -> 100 -> 0 -> 100 -> -100)
+    kept = store_walk_bound([0], nodes, 0, _stores([1, 1, 1, 1], 2), closure, time_limit=2.0)
+    assert kept is not None and kept.optimal and kept.length == 500
+    # a store of four holds them all: no run, the plain path
+    roomy = store_walk_bound([0], nodes, 0, _stores([1, 1, 1, 1], 4), closure, time_limit=2.0)
+    assert roomy is not None and roomy.length == 300
+    # two walks from 0 with a store of two each: 0 -> 100 -> 100 and
+    # 0 -> 100 -> -100 without a run (100 + 300), or 0 -> -100 and the
+    # cluster with a run (100 + 300); the plain walks take 200 (no run)
+    two = store_walk_bound(
+        [0, 0], nodes, 0, _stores([1, 1, 1, 1], 2, starts=2), closure, time_limit=2.0
+    )
+    assert two is not None and two.optimal and two.length == 400
+
+
+def test_store_walk_bound_rejects_stores_that_do_not_fit_the_nodes() -> None:
+    closure = np.zeros((2, 2))
+    with pytest.raises(ValueError, match="one image and one sample count per node"):
+        store_walk_bound([0], [1, 1], 0, _stores([1], 2), closure, time_limit=1.0)
+    with pytest.raises(ValueError, match="one initial image and sample level per start"):
+        store_walk_bound([0, 0], [1], 0, _stores([1], 2), closure, time_limit=1.0)
+    # a visit no store holds: no walk
+    assert store_walk_bound([0], [1], 0, _stores([3], 2), closure, time_limit=1.0) is None
+
+
+def test_the_stores_raise_the_bound_to_the_brute_force_optimum() -> None:
+    # four images in a store of two: the plain walk sends wherever it likes,
+    # the store walk only after two images, which the optimum does too
+    inst = compile_instance(tiny_mission(**CASES["stores"]))  # type: ignore[arg-type]
+    groups = [g.index for g in inst.groups]
+    best = brute_force_routes(inst, "rexrov1", groups)
+    relax = relaxation_bound(inst, {"rexrov1": groups})
+    index, closure = metric_closure(inst)
+    vehicle = inst.mission.auv("rexrov1")
+    nodes = [index[inst.groups[g].waypoint] for g in groups]
+    tc = index["wp8"]
+    plain = walk_bound([index[vehicle.start]], nodes, tc, 1, [False], closure, time_limit=1.0)
+    assert plain is not None and relax.walks["rexrov1"].length > plain.length
+    assert relax.makespan <= best
+    # within the milliseconds the exported durations may lose to rounding
+    assert best - relax.makespan < 1
+
+
 def test_metric_closure_is_shortest_paths() -> None:
     inst = compile_instance(tiny_mission())
     index, closure = metric_closure(inst)
@@ -88,6 +153,11 @@ CASES = {
         "goals": (("image", 1), ("explore", 2), ("image", 3)),
         "image_capacity": 1,
         "initial_energy": 30.0,
+    },
+    # four images in a store of two: the run must split them two and two
+    "stores": {
+        "goals": (("image", 1), ("image", 2), ("image", 4), ("image", 5)),
+        "image_capacity": 2,
     },
 }
 

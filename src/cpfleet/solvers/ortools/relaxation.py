@@ -132,11 +132,13 @@ from cpfleet.vocabulary import to_fraction
 __all__ = [
     "RefuelTerms",
     "RelaxationBound",
+    "StoreTerms",
     "WalkBound",
     "asv_bound",
     "least_sends",
     "metric_closure",
     "relaxation_bound",
+    "store_walk_bound",
     "walk_bound",
 ]
 
@@ -350,6 +352,204 @@ def walk_bound(
         # measured: presolve spends the whole budget on the refuel terms before
         # the first bound, while the search alone proves them in a fraction of it
         solver.parameters.cp_model_presolve = False
+    status = run_solver(solver, model)
+    dtime = float(solver.deterministic_time)
+    if status == cp_model.INFEASIBLE:
+        return None
+    if status == cp_model.OPTIMAL:
+        found = round(solver.objective_value)
+        r = int(solver.value(refuels)) if refuel is not None else None
+        return WalkBound(Fraction(found, _CM), True, dtime, r)
+    bound = max(0, math.ceil(solver.best_objective_bound - 1e-6))
+    return WalkBound(Fraction(bound, _CM), False, dtime)
+
+
+@dataclass(frozen=True)
+class StoreTerms:
+    """The stores of the AUVs whose walks :func:`store_walk_bound` bounds.
+
+    Attributes
+    ----------
+    image, sample
+        Units each node (visit group) collects at least.
+    image_capacity, sample_capacity
+        The largest capacity ``C`` of either store among the AUVs.
+    initial_image, initial_sample
+        Each walk's store levels ``l_0`` at its start (one per start).
+    """
+
+    image: Sequence[int]
+    sample: Sequence[int]
+    image_capacity: int
+    sample_capacity: int
+    initial_image: Sequence[int]
+    initial_sample: Sequence[int]
+
+
+def store_walk_bound(
+    starts: Sequence[int],
+    nodes: Sequence[int],
+    tc: int,
+    stores: StoreTerms,
+    closure: np.ndarray,
+    *,
+    time_limit: float,
+    seed: int = 0,
+    nonempty: bool = False,
+    refuel: RefuelTerms | None = None,
+    at_least: Fraction = Fraction(0),
+) -> WalkBound | None:
+    """Shortest walks, one from each start, through ``nodes`` whose runs at the TC keep the stores.
+
+    Cut an AUV's walk (docks removed, each run at the TC merged into one TC
+    node, as in the module docstring) at its runs: a *segment* before the
+    first run starts at the AUV's start, every other one at the TC, and every
+    one but the last ends at the TC.  A store only rises at a visit and only
+    falls at a send, and never exceeds its capacity, so a segment collects at
+    most ``C - l_0`` units of a kind (the first) or ``C`` (the others):
+
+    .. math:: \\sum_{j \\in \\mathrm{segment}} u_j \\le C \\quad
+              \\text{for the images and for the samples.}
+
+    (Runs after an AUV's last visit are dropped: that never lengthens the
+    walk and keeps the last segment within the store.)  The walks of the
+    module docstring are such sets of segments, one first and one last per
+    start, so the shortest set is a lower bound on their total length.  It is
+    a capacitated vehicle routing problem with the depot at the TC: CP-SAT's
+    routes constraint, with arcs ``TC -> start`` and ``end -> TC`` at no cost
+    for the first and the last segments, and loads ``l_j >= l_i + u_j`` on the
+    arcs taken, from whose bounds CP-SAT derives capacity cuts.  ``starts``
+    and ``nodes`` are waypoint indices into ``closure``; a run comes first
+    only when a store starts full, and with ``nonempty`` no walk is empty.
+
+    With ``refuel`` every leg (from a start, a node or the TC, into a node or
+    the TC) may carry a refuel at its detour and every run one at ``2 d*(tc,
+    k(tc))``, tied to the battery as in :func:`walk_bound`; ``at_least`` is a
+    proven bound on the walks' metres without refuels, a floor.  CP-SAT runs
+    one worker for at most ``time_limit`` deterministic seconds; its proven
+    objective bound is returned (``None``: no walks keep the stores).
+    """
+    k = len(starts)
+    if len(stores.image) != len(nodes) or len(stores.sample) != len(nodes):
+        raise ValueError("store_walk_bound: one image and one sample count per node")
+    if len(stores.initial_image) != k or len(stores.initial_sample) != k:
+        raise ValueError("store_walk_bound: one initial image and sample level per start")
+    caps = (stores.image_capacity, stores.sample_capacity)
+    firsts = (list(stores.initial_image), list(stores.initial_sample))
+    units = (list(stores.image), list(stores.sample))
+    for cap, levels in zip(caps, firsts, strict=True):
+        if cap < 0 or any(f < 0 or f > cap for f in levels):
+            raise ValueError("store_walk_bound: store levels must lie within 0 and the capacity")
+    if any(u < 0 for kind in units for u in kind):
+        raise ValueError("store_walk_bound: units must not be negative")
+    if any(u > cap for cap, kind in zip(caps, units, strict=True) for u in kind):
+        return None  # a visit that no store holds
+    if k == 0:
+        return None if nodes else WalkBound(Fraction(0), True)
+    if not nodes or (nonempty and len(nodes) < k):
+        if nodes or nonempty:
+            return None
+        return WalkBound(Fraction(0), True, refuels=0 if refuel is not None else None)
+    # nodes: 0 the TC (the depot), then the starts, the walks' ends, the visits
+    depot = 0
+    first = range(1, k + 1)
+    end = range(k + 1, 2 * k + 1)
+    visits = range(2 * k + 1, 2 * k + 1 + len(nodes))
+    labels: list[int | None] = [tc, *starts, *([None] * k), *nodes]
+    detour_cm = _detour_table(refuel, closure, [w for w in labels if w is not None])
+    model = cp_model.CpModel()
+    arcs: list[tuple[int, int, cp_model.LiteralT]] = []
+    into: dict[int, list[tuple[int, cp_model.LiteralT]]] = {j: [] for j in range(len(labels))}
+    length: list[tuple[int, cp_model.IntVar]] = []
+    detours: list[tuple[int, cp_model.IntVar]] = []
+    stops: list[cp_model.IntVar] = []
+    runs: list[cp_model.IntVar] = []
+
+    def arc(i: int, j: int) -> None:
+        lit = model.new_bool_var(f"x_{i}_{j}")
+        arcs.append((i, j, lit))
+        into[j].append((i, lit))
+        if j == depot and i not in end:
+            runs.append(lit)
+        if i in end or j in end or (i == depot and j in first):
+            return  # the first and the last segments' ends cost nothing
+        a, b = labels[i], labels[j]
+        assert a is not None and b is not None
+        d = float(closure[a, b])
+        if not math.isfinite(d):
+            model.add(lit == 0)
+            return
+        if c := math.floor(d * _CM):
+            length.append((c, lit))
+        if refuel is None:
+            return
+        detour = detour_cm(a, b)
+        if detour is None:
+            return
+        y = model.new_bool_var(f"refuel_{i}_{j}")
+        model.add_implication(y, lit)
+        stops.append(y)
+        if detour:
+            detours.append((detour, y))
+
+    for s, e in zip(first, end, strict=True):
+        arc(depot, s)  # a first segment starts at its start
+        arc(e, depot)  # and a last one ends anywhere
+        if not nonempty:
+            for f in end:
+                arc(s, f)  # no visit at all
+        if any(levels[s - 1] >= cap for cap, levels in zip(caps, firsts, strict=True)):
+            arc(s, depot)  # a full store may be sent first
+    for j in visits:
+        arc(depot, j)
+        arc(j, depot)
+        for s in first:
+            arc(s, j)
+        for e in end:
+            arc(j, e)
+        for i in visits:
+            if i != j:
+                arc(i, j)
+    model.add_multiple_circuit(arcs)
+    # the loads after each node, one per kind (measured: CP-SAT proves the
+    # walks several times faster with the loads carried into the ends too)
+    for kind in (0, 1):
+        load = [model.new_int_var(0, caps[kind], f"load{kind}_{j}") for j in range(len(labels))]
+        model.add(load[depot] == 0)
+        for s in first:
+            model.add(load[s] == firsts[kind][s - 1])
+        for j in (*end, *visits):
+            u = units[kind][j - visits.start] if j in visits else 0
+            for i, lit in into[j]:
+                model.add(load[j] >= load[i] + u).only_enforce_if(lit)
+
+    def total(terms: list[tuple[int, cp_model.IntVar]]) -> cp_model.LinearExpr:
+        return cp_model.LinearExpr.weighted_sum([x for _, x in terms], [c for c, _ in terms])
+
+    if refuel is not None:
+        loop = detour_cm(tc, tc)
+        if loop is not None:
+            inside = model.new_int_var(0, len(runs), "refuels_inside_runs")
+            model.add(inside <= cp_model.LinearExpr.sum(runs))
+            stops.append(inside)
+            if loop:
+                detours.append((loop, inside))
+    if at_least > 0:
+        model.add(total(length) >= math.floor(at_least * _CM))
+    total_length = total(length + detours)
+    refuels = cp_model.LinearExpr.sum(stops)
+    objective = total_length
+    if refuel is not None:
+        a = math.ceil(refuel.after * _ENERGY_SCALE)
+        b = math.floor(refuel.rate * _ENERGY_SCALE / _CM)
+        c0 = math.floor(refuel.rest * _ENERGY_SCALE)
+        model.add(a * refuels >= b * total_length + c0)
+        objective = total_length + math.floor(refuel.refuel_metres * _CM) * refuels
+    model.minimize(objective)
+    solver = new_solver(time_limit, seed=seed, deterministic=True)
+    solver.parameters.linearization_level = 2
+    if refuel is not None:
+        solver.parameters.cp_model_presolve = False  # as in walk_bound
     status = run_solver(solver, model)
     dtime = float(solver.deterministic_time)
     if status == cp_model.INFEASIBLE:
@@ -611,6 +811,27 @@ def _pool_bound(
     )
     if walk is None:
         return None
+    proven = walk.optimal
+    stores = _store_terms(instance, pool)
+    if stores is not None and proven and tc_index is not None:
+        # each AUV's own stores: its runs come where they fill, in what the
+        # plain walk left (the legs below get what this leaves, from its
+        # length as a floor; measured: a floor here slows the search down)
+        kept = store_walk_bound(
+            starts,
+            nodes,
+            tc_index,
+            stores,
+            closure,
+            time_limit=max(0.01, time_limit - walk.deterministic_time),
+            seed=seed,
+            nonempty=nonempty,
+        )
+        spent = walk.deterministic_time + (kept.deterministic_time if kept else 0.0)
+        if kept is not None and kept.length > walk.length:
+            walk = WalkBound(kept.length, kept.optimal, spent)
+        else:
+            walk = WalkBound(walk.length, walk.optimal, spent)
     # the energy balance's least refuels, each with the least detour
     refuels = 0
     if can_refuel and after > 0:
@@ -623,10 +844,10 @@ def _pool_bound(
     length = walk.length + refuels * delta
     total = sigma * length + actions + sends * instance.send_duration() + refuels * per_refuel
     left = time_limit - walk.deterministic_time
-    if terms is not None and walk.optimal and left > 0.01:
-        # the refuels on the legs, in the budget the plain walk left (a walk it
-        # could not prove is no floor to start from): the walk's length holds
-        # their detours and own time
+    if terms is not None and proven and left > 0.01:
+        # the refuels on the legs, in the budget the walks left (when the plain
+        # walk could not be proven, neither can these), from the walk's proven
+        # length as a floor: the walk's length holds their detours and own time
         legs = walk_bound(
             starts,
             nodes,
@@ -654,6 +875,37 @@ def _pool_bound(
     steps = 6 * len(pool.groups) + 3 * refuels + sends + runs + 2 * k
     total -= Fraction(steps, 1000)
     return max(Fraction(0), total), walk, refuels, runs
+
+
+def _store_terms(instance: PlanningInstance, pool: _Pool) -> StoreTerms | None:
+    """The stores of a pool whose walks must run to the TC (``None`` if none must).
+
+    Each group's units are the least of the pool's options for it and the
+    capacities the largest of the pool's AUVs, so that every walk of every
+    AUV keeps these stores.
+    """
+    vehicles = [instance.mission.auv(a) for a in pool.auvs]
+    image: list[int] = []
+    sample: list[int] = []
+    for g in pool.groups:
+        options = [o for a in pool.auvs if (o := instance.option(a, g)) is not None]
+        if not options:
+            return None
+        image.append(min(o.image_units for o in options))
+        sample.append(min(o.sample_units for o in options))
+    terms = StoreTerms(
+        image=image,
+        sample=sample,
+        image_capacity=max(v.image_capacity for v in vehicles),
+        sample_capacity=max(v.sample_capacity for v in vehicles),
+        initial_image=[v.initial_image_data for v in vehicles],
+        initial_sample=[v.initial_sample_data for v in vehicles],
+    )
+    room_image = len(vehicles) * terms.image_capacity - sum(terms.initial_image)
+    room_sample = len(vehicles) * terms.sample_capacity - sum(terms.initial_sample)
+    if sum(image) <= room_image and sum(sample) <= room_sample:
+        return None  # the walks may never need a run
+    return terms
 
 
 def relaxation_bound(
