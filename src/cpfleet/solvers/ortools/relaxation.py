@@ -85,6 +85,20 @@ taken, and
 Per AUV, the groups only that AUV may perform (in ``ga`` mode: its whole
 allocation) give ``makespan >= T_a``.
 
+Stores on the walk
+------------------
+The ``N`` runs above may sit anywhere on the walk; in a route they come where
+the stores fill.  Cut a walk at its runs: every *segment* but the first
+starts at the TC, every one but the last ends there, and since a store only
+rises at visits, falls only at sends and never exceeds its capacity, a
+segment collects at most ``C - l_0`` units of a kind (the first) or ``C``
+(the others).  The shortest walks whose segments keep both stores
+(:func:`store_walk_bound`, a capacitated vehicle routing problem with the
+depot at the TC, which CP-SAT's routes constraint bounds with capacity cuts)
+replace ``L_0`` where some store must be sent, in what the plain walk left
+of the budget.  On the paper's problems with one AUV this adds 100 to 160 m
+(a run placed where the count allows, not where the TC is nearest).
+
 Refuels on the legs
 -------------------
 ``R delta`` charges every refuel the least detour anywhere.  A second walk
@@ -698,6 +712,9 @@ def _pool_bound(
 ) -> tuple[Fraction, WalkBound, int, int] | None:
     """``(sum_a T_a, walk bound, least refuels, runs)`` of a pool, ``None`` without walks.
 
+    The walk bound is the plain walk's, or the store walk's
+    (:func:`store_walk_bound`) when that is longer.
+
     With ``nonempty`` every AUV of the pool has a goal visit.  With
     ``refuel_legs`` the refuels sit on the walk's legs (:class:`RefuelTerms`);
     otherwise each costs the least detour ``delta`` of the module docstring.
@@ -880,32 +897,45 @@ def _pool_bound(
 def _store_terms(instance: PlanningInstance, pool: _Pool) -> StoreTerms | None:
     """The stores of a pool whose walks must run to the TC (``None`` if none must).
 
-    Each group's units are the least of the pool's options for it and the
-    capacities the largest of the pool's AUVs, so that every walk of every
-    AUV keeps these stores.
+    A node per group, at its waypoint, where a domain plan may take the
+    group's units at several visits, with sends between them: so a node
+    counts the units of one kind only (and at most one), the kind whose
+    store needs the more sends, and the walk then keeps that store exactly
+    where the unit is taken and the other one only with fewer units.  The
+    units are the least of the pool's options and the capacities the largest
+    of the pool's AUVs, so that every walk of every AUV keeps these stores.
     """
     vehicles = [instance.mission.auv(a) for a in pool.auvs]
-    image: list[int] = []
-    sample: list[int] = []
+    least: list[tuple[int, int]] = []
     for g in pool.groups:
         options = [o for a in pool.auvs if (o := instance.option(a, g)) is not None]
         if not options:
             return None
-        image.append(min(o.image_units for o in options))
-        sample.append(min(o.sample_units for o in options))
-    terms = StoreTerms(
+        least.append((min(o.image_units for o in options), min(o.sample_units for o in options)))
+    caps = (max(v.image_capacity for v in vehicles), max(v.sample_capacity for v in vehicles))
+    initial = (
+        [v.initial_image_data for v in vehicles],
+        [v.initial_sample_data for v in vehicles],
+    )
+    totals = [sum(u[kind] for u in least) + sum(initial[kind]) for kind in (0, 1)]
+    if all(totals[kind] <= len(vehicles) * caps[kind] for kind in (0, 1)):
+        return None  # the walks may never need a run
+    # the kind whose store fills the more often (images on a tie)
+    first = 0 if totals[0] * max(caps[1], 1) >= totals[1] * max(caps[0], 1) else 1
+    image: list[int] = []
+    sample: list[int] = []
+    for u in least:
+        keep = first if u[first] else 1 - first
+        image.append(min(u[0], 1) if keep == 0 else 0)
+        sample.append(min(u[1], 1) if keep == 1 else 0)
+    return StoreTerms(
         image=image,
         sample=sample,
-        image_capacity=max(v.image_capacity for v in vehicles),
-        sample_capacity=max(v.sample_capacity for v in vehicles),
-        initial_image=[v.initial_image_data for v in vehicles],
-        initial_sample=[v.initial_sample_data for v in vehicles],
+        image_capacity=caps[0],
+        sample_capacity=caps[1],
+        initial_image=initial[0],
+        initial_sample=initial[1],
     )
-    room_image = len(vehicles) * terms.image_capacity - sum(terms.initial_image)
-    room_sample = len(vehicles) * terms.sample_capacity - sum(terms.initial_sample)
-    if sum(image) <= room_image and sum(sample) <= room_sample:
-        return None  # the walks may never need a run
-    return terms
 
 
 def relaxation_bound(
@@ -930,9 +960,10 @@ def relaxation_bound(
     time_limit
         Deterministic seconds for all the walk relaxations together, in equal
         shares to each AUV with forced groups and to the fleet's two (free
-        and every AUV busy; only when some group is shared).  With
-        ``refuel_legs`` the walk with refuels on its legs has what the plain
-        walk left of its share, when the plain walk was proven.
+        and every AUV busy; only when some group is shared).  When the plain
+        walk is proven, the walk that keeps the stores (where some store must
+        be sent) has what it left of its share, and with ``refuel_legs`` the
+        walk with refuels on its legs has what is left then.
     seed
         CP-SAT's random seed.
     refuel_legs

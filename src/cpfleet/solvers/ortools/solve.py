@@ -117,8 +117,9 @@ DECOMPOSITION_SHARE_JOINT = 0.2
 MAKESPAN_SHARE = 0.85
 
 #: Share of the time limit (and most seconds) for the routing relaxation's bound,
-#: in deterministic seconds: the plain walks first, the walks with refuels on
-#: their legs in what the plain ones leave (``benchmarks/bounds.py``).
+#: in deterministic seconds: the plain walks first, the walks that keep the
+#: stores in what the plain ones leave, the walks with refuels on their legs in
+#: what is left then (``benchmarks/bounds.py``).
 RELAXATION_SHARE = 0.1
 RELAXATION_MAX = 3.0
 
