@@ -130,6 +130,25 @@ def test_the_stores_raise_the_bound_to_the_brute_force_optimum() -> None:
     assert best - relax.makespan < 1
 
 
+def test_a_store_walk_node_counts_one_unit_of_the_store_that_fills_more_often() -> None:
+    # ob_1 collects an image and a sample; a domain plan may send between the
+    # two, so its node counts one of them: the images' (three in a store of
+    # one fill more often than two samples in a store of five)
+    from cpfleet.solvers.ortools.relaxation import _Pool, _store_terms
+
+    goals = (("image", 1), ("sample", 1), ("image", 2), ("image", 3), ("sample", 3))
+    inst = compile_instance(tiny_mission(goals=goals, image_capacity=1))
+    groups = tuple(g.index for g in inst.groups)
+    assert len(groups) == 3
+    terms = _store_terms(inst, _Pool(("rexrov1",), groups))
+    assert terms is not None
+    assert list(terms.image) == [1, 1, 1] and list(terms.sample) == [0, 0, 0]
+    assert all(i + s <= 1 for i, s in zip(terms.image, terms.sample, strict=True))
+    # nothing fills (a store of five): no store walk
+    roomy = compile_instance(tiny_mission(goals=goals, image_capacity=5))
+    assert _store_terms(roomy, _Pool(("rexrov1",), groups)) is None
+
+
 def test_metric_closure_is_shortest_paths() -> None:
     inst = compile_instance(tiny_mission())
     index, closure = metric_closure(inst)

@@ -92,12 +92,17 @@ the stores fill.  Cut a walk at its runs: every *segment* but the first
 starts at the TC, every one but the last ends there, and since a store only
 rises at visits, falls only at sends and never exceeds its capacity, a
 segment collects at most ``C - l_0`` units of a kind (the first) or ``C``
-(the others).  The shortest walks whose segments keep both stores
-(:func:`store_walk_bound`, a capacitated vehicle routing problem with the
-depot at the TC, which CP-SAT's routes constraint bounds with capacity cuts)
-replace ``L_0`` where some store must be sent, in what the plain walk left
-of the budget.  On the paper's problems with one AUV this adds 100 to 160 m
-(a run placed where the count allows, not where the TC is nearest).
+(the others).  A domain plan may take a visit's units at several visits of
+its waypoint with sends between them, so each group's node counts one unit
+of one kind (of the store that fills the more often, where the group
+collects it), placed where that unit is taken; the other occurrences are
+removed as above.  The shortest walks whose segments keep both stores so
+counted (:func:`store_walk_bound`, a capacitated vehicle routing problem
+with the depot at the TC, which CP-SAT's routes constraint bounds with
+capacity cuts) replace ``L_0`` where some store must be sent, in what the
+plain walk left of the budget.  On the paper's problems with one AUV this
+adds 70 to 180 m in 1.5 deterministic seconds (a run placed where the count
+allows, not where the TC is nearest).
 
 Refuels on the legs
 -------------------
