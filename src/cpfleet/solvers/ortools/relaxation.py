@@ -240,6 +240,15 @@ class RefuelTerms:
     refuel_metres: Fraction
 
 
+#: CP-SAT's generic cut families, which :func:`store_walk_bound` turns off.
+_GENERIC_CUTS = (
+    "add_mir_cuts",
+    "add_zero_half_cuts",
+    "add_cg_cuts",
+    "add_clique_cuts",
+    "add_rlt_cuts",
+)
+
 #: Energy balance coefficients are scaled to integers by this factor.
 _ENERGY_SCALE = 10_000
 
@@ -567,6 +576,11 @@ def store_walk_bound(
     model.minimize(objective)
     solver = new_solver(time_limit, seed=seed, deterministic=True)
     solver.parameters.linearization_level = 2
+    # measured: without CP-SAT's generic cuts (its routing cuts stay) the
+    # walks of one AUV are proven in a fraction of the time (problem_6 with
+    # one AUV: in 1.37 deterministic seconds, not within 3)
+    for cuts in _GENERIC_CUTS:
+        setattr(solver.parameters, cuts, False)
     if refuel is not None:
         solver.parameters.cp_model_presolve = False  # as in walk_bound
     status = run_solver(solver, model)
