@@ -520,3 +520,33 @@ def test_a_pure_descent_reaches_a_local_optimum_of_single_relocations(single: Ca
     )  # fmt: skip
     assert again.operators["descent"].accepted == 0
     assert again.makespan == result.makespan
+
+
+def test_the_descent_tries_the_route_that_ends_last_first(
+    demo: Case, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Only the last route's moves can shorten the plan at once: the descent's
+    first candidate moves a visit of the AUV whose route ends last."""
+    seen: list[tuple[str, set[str]]] = []
+    evaluate = improve_module._Chain._evaluate
+
+    def spy(self: improve_module._Chain, orders: dict[str, tuple[int, ...]]) -> object:
+        if not seen:
+            ends = dict(zip(self.names, self.current.ends, strict=True))
+            last = max(self.names, key=lambda a: (ends[a], -self.names.index(a)))
+            changed = {a for a in self.names if orders[a] != self.current.orders[a]}
+            seen.append((last, changed))
+        return evaluate(self, orders)
+
+    monkeypatch.setattr(improve_module._Chain, "_evaluate", spy)
+    params = ImproveParameters(max_work=10**9, descent_share=1.0, descent_window=2)
+    result = improve_schedule(
+        demo.instance, demo.start, allowed=demo.allocation.allowed(), seed=0,
+        iterations=10**6, params=params,
+    )  # fmt: skip
+    assert seen, "the descent evaluated no candidate"
+    last, changed = seen[0]
+    assert changed == {last}
+    # and the fleet's first AUV is not the last one here, so the order matters
+    assert last != demo.instance.auvs[0].name
+    _assert_valid(demo, result)

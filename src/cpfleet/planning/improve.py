@@ -124,12 +124,13 @@ Descent
     have ``1 - descent_share`` of it, and the chain ends with a
     first-improvement descent from the best round's best solution in what
     they leave (``descent_share=1``: the descent alone, from the start
-    schedule; the pipeline's polish): each visit in turn, in fleet
-    and route order, is moved to each position up to ``descent_window``
-    places either side in its own route (nearest first) and, where
-    ``allowed`` lets it move, to the positions around the visit nearest to it
-    in each other route; every candidate is re-planned by the station
-    programme and timed by the exact dispatch like a destroy-repair
+    schedule; the pipeline's polish): each visit in turn, in route order,
+    the AUVs latest end first (only the last route's moves can shorten the
+    plan at once; ties in fleet order), is moved to each position up to
+    ``descent_window`` places either side in its own route (nearest first)
+    and, where ``allowed`` lets it move, to the positions around the visit
+    nearest to it in each other route; every candidate is re-planned by the
+    station programme and timed by the exact dispatch like a destroy-repair
     candidate, and the first that lowers ``(makespan, cost)`` is taken.  The
     passes repeat until one takes nothing (or the work is spent).  It finds
     the single moves the travel-priced insertions miss: a visit moved before
@@ -1392,7 +1393,10 @@ class _Chain:
         moved = True
         while moved:
             moved = False
-            for a in self.names:
+            # the AUV whose route ends last first: only its moves can shorten
+            # the plan at once (ties in fleet order)
+            ends = dict(zip(self.names, self.current.ends, strict=True))
+            for a in sorted(self.names, key=lambda name: -ends[name]):
                 i = 0
                 while i < len(self.current.orders[a]):
                     cur = self.current

@@ -101,7 +101,7 @@ counted (:func:`store_walk_bound`, a capacitated vehicle routing problem
 with the depot at the TC, which CP-SAT's routes constraint bounds with
 capacity cuts) replace ``L_0`` where some store must be sent, in what the
 plain walk left of the budget.  On the paper's problems with one AUV this
-adds 70 to 180 m in 1.5 deterministic seconds (a run placed where the count
+adds 110 to 300 m in 1.5 deterministic seconds (a run placed where the count
 allows, not where the TC is nearest).
 
 Refuels on the legs
@@ -240,7 +240,17 @@ class RefuelTerms:
     refuel_metres: Fraction
 
 
-#: CP-SAT's generic cut families, which :func:`store_walk_bound` turns off.
+#: From this many nodes on, :func:`store_walk_bound` bounds one AUV's walk
+#: without CP-SAT's generic cut families (:data:`_GENERIC_CUTS`; its routing
+#: cuts stay).  Measured on the paper's problems (deterministic seconds):
+#: without them problem_6 with one AUV (62 nodes) is proven in 1.4, not
+#: within 3, and problem_4 and problem_5 gain 530 and 1 020 s of bound in a
+#: 30 s solve; but with them the root bound is stronger sooner, and the walks
+#: of 2 or 3 AUVs and the 30-odd nodes of one of 2 AUVs (problem_6 in ga
+#: mode: proven in 0.6, not 1.0) come out higher.
+_LEAN_LP_NODES = 40
+
+#: CP-SAT's generic cut families (see :data:`_LEAN_LP_NODES`).
 _GENERIC_CUTS = (
     "add_mir_cuts",
     "add_zero_half_cuts",
@@ -576,11 +586,9 @@ def store_walk_bound(
     model.minimize(objective)
     solver = new_solver(time_limit, seed=seed, deterministic=True)
     solver.parameters.linearization_level = 2
-    # measured: without CP-SAT's generic cuts (its routing cuts stay) the
-    # walks of one AUV are proven in a fraction of the time (problem_6 with
-    # one AUV: in 1.37 deterministic seconds, not within 3)
-    for cuts in _GENERIC_CUTS:
-        setattr(solver.parameters, cuts, False)
+    if k == 1 and len(nodes) >= _LEAN_LP_NODES:
+        for cuts in _GENERIC_CUTS:
+            setattr(solver.parameters, cuts, False)
     if refuel is not None:
         solver.parameters.cp_model_presolve = False  # as in walk_bound
     status = run_solver(solver, model)
