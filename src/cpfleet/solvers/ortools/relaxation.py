@@ -263,6 +263,99 @@ _GENERIC_CUTS = (
 _ENERGY_SCALE = 10_000
 
 
+class _WalkModel:
+    """A walk relaxation's CP-SAT model: arc lengths, refuels on the legs, the solve.
+
+    :func:`walk_bound` and :func:`store_walk_bound` build their arcs through
+    it and differ only in their graphs.  The objective is the walks' metres
+    ``L`` (the arcs' lengths, with ``refuel`` the refuels' detours too), or
+    with ``refuel`` ``L + refuel_metres * R`` subject to the battery balance
+    ``after * R >= rate * L + rest`` (coefficients rounded so that every
+    true walk stays feasible).
+    """
+
+    def __init__(self, refuel: RefuelTerms | None, detour_cm: Callable[[int, int], int | None]):
+        self.model = cp_model.CpModel()
+        self.refuel = refuel
+        self.detour_cm = detour_cm
+        self.length: list[tuple[int, cp_model.IntVar]] = []
+        self.detours: list[tuple[int, cp_model.IntVar]] = []
+        self.stops: list[cp_model.IntVar] = []
+
+    def leg(self, lit: cp_model.IntVar, i: int, j: int, a: int, b: int, metres: float) -> None:
+        """Arc ``i -> j`` (literal ``lit``), waypoint ``a`` to ``b``: its metres, maybe a refuel."""
+        if c := math.floor(metres * _CM):
+            self.length.append((c, lit))
+        if self.refuel is None:
+            return
+        detour = self.detour_cm(a, b)
+        if detour is None:
+            return
+        y = self.model.new_bool_var(f"refuel_{i}_{j}")
+        self.model.add_implication(y, lit)
+        self.stops.append(y)
+        if detour:
+            self.detours.append((detour, y))
+
+    def inside_runs(self, tc: int, runs: Sequence[cp_model.LinearExprT]) -> None:
+        """At most one refuel between the sends of each run (``runs``: 1 where a run is)."""
+        if self.refuel is None or not runs:
+            return
+        loop = self.detour_cm(tc, tc)
+        if loop is None:
+            return
+        inside = self.model.new_int_var(0, len(runs), "refuels_inside_runs")
+        self.model.add(inside <= cp_model.LinearExpr.sum(runs))
+        self.stops.append(inside)
+        if loop:
+            self.detours.append((loop, inside))
+
+    def solve(
+        self, time_limit: float, seed: int, at_least: Fraction, lean: bool = False
+    ) -> WalkBound | None:
+        """Minimise, and return CP-SAT's proven bound (``None``: no walk exists).
+
+        ``at_least`` is a floor on ``L`` without refuels; ``lean`` turns CP-SAT's
+        generic cuts off (:data:`_GENERIC_CUTS`).
+        """
+        model, refuel = self.model, self.refuel
+
+        def total(terms: list[tuple[int, cp_model.IntVar]]) -> cp_model.LinearExpr:
+            return cp_model.LinearExpr.weighted_sum([x for _, x in terms], [c for c, _ in terms])
+
+        if at_least > 0:
+            model.add(total(self.length) >= math.floor(at_least * _CM))
+        total_length = total(self.length + self.detours)
+        refuels = cp_model.LinearExpr.sum(self.stops)
+        objective = total_length
+        if refuel is not None:
+            a = math.ceil(refuel.after * _ENERGY_SCALE)
+            b = math.floor(refuel.rate * _ENERGY_SCALE / _CM)
+            c0 = math.floor(refuel.rest * _ENERGY_SCALE)
+            model.add(a * refuels >= b * total_length + c0)
+            objective = total_length + math.floor(refuel.refuel_metres * _CM) * refuels
+        model.minimize(objective)
+        solver = new_solver(time_limit, seed=seed, deterministic=True)
+        solver.parameters.linearization_level = 2
+        if lean:
+            for cuts in _GENERIC_CUTS:
+                setattr(solver.parameters, cuts, False)
+        if refuel is not None:
+            # measured: presolve spends the whole budget on the refuel terms before
+            # the first bound, while the search alone proves them in a fraction of it
+            solver.parameters.cp_model_presolve = False
+        status = run_solver(solver, model)
+        dtime = float(solver.deterministic_time)
+        if status == cp_model.INFEASIBLE:
+            return None
+        if status == cp_model.OPTIMAL:
+            found = round(solver.objective_value)
+            r = int(solver.value(refuels)) if refuel is not None else None
+            return WalkBound(Fraction(found, _CM), True, dtime, r)
+        bound = max(0, math.ceil(solver.best_objective_bound - 1e-6))
+        return WalkBound(Fraction(bound, _CM), False, dtime)
+
+
 def walk_bound(
     starts: Sequence[int],
     nodes: Sequence[int],
@@ -312,13 +405,10 @@ def walk_bound(
     if nonempty and len(nodes) < k:
         return None
     labels = [*starts, *nodes, *([tc] * (runs + extra_runs) if tc is not None else [])]
-    detour_cm = _detour_table(refuel, closure, labels)
+    walks = _WalkModel(refuel, _detour_table(refuel, closure, labels))
+    model = walks.model
     kinds = ["s"] * k + ["g"] * len(nodes) + ["t"] * runs + ["o"] * extra_runs
-    model = cp_model.CpModel()
     arcs: list[tuple[int, int, cp_model.LiteralT]] = []
-    length: list[tuple[int, cp_model.IntVar]] = []
-    detours: list[tuple[int, cp_model.IntVar]] = []
-    stops: list[cp_model.IntVar] = []
     tc_present: list[cp_model.LinearExprT] = []
     for i, ki in enumerate(kinds):
         if ki == "o":
@@ -330,12 +420,12 @@ def walk_bound(
         for j, kj in enumerate(kinds):
             if i == j:
                 continue
+            d = 0.0
             if kj == "s":
                 if ki == "t":
                     continue  # a kept run is followed by a goal visit
                 if ki == "s" and nonempty:
                     continue
-                c = 0
             elif ki in "to" and kj in "to":
                 continue  # adjacent TC nodes are one run
             elif ki == "s" and kj in "to" and not first_run[i]:
@@ -344,62 +434,15 @@ def walk_bound(
                 d = float(closure[labels[i], labels[j]])
                 if not math.isfinite(d):
                     continue
-                c = math.floor(d * _CM)
             lit = model.new_bool_var(f"x_{i}_{j}")
             arcs.append((i, j, lit))
-            if c:
-                length.append((c, lit))
-            if refuel is None or kj == "s":
+            if kj == "s":
                 continue  # no refuel ends a walk (dropping it keeps the route valid)
-            detour = detour_cm(labels[i], labels[j])
-            if detour is None:
-                continue
-            y = model.new_bool_var(f"refuel_{i}_{j}")
-            model.add_implication(y, lit)
-            stops.append(y)
-            if detour:
-                detours.append((detour, y))
+            walks.leg(lit, i, j, labels[i], labels[j], d)
     model.add_circuit(arcs)
-    if refuel is not None and tc is not None and tc_present:
-        loop = detour_cm(tc, tc)
-        if loop is not None:
-            inside = model.new_int_var(0, len(tc_present), "refuels_inside_runs")
-            model.add(inside <= cp_model.LinearExpr.sum(tc_present))
-            stops.append(inside)
-            if loop:
-                detours.append((loop, inside))
-
-    def total(terms: list[tuple[int, cp_model.IntVar]]) -> cp_model.LinearExpr:
-        return cp_model.LinearExpr.weighted_sum([x for _, x in terms], [c for c, _ in terms])
-
-    if at_least > 0:
-        model.add(total(length) >= math.floor(at_least * _CM))
-    total_length = total(length + detours)
-    refuels = cp_model.LinearExpr.sum(stops)
-    objective = total_length
-    if refuel is not None:
-        a = math.ceil(refuel.after * _ENERGY_SCALE)
-        b = math.floor(refuel.rate * _ENERGY_SCALE / _CM)
-        c0 = math.floor(refuel.rest * _ENERGY_SCALE)
-        model.add(a * refuels >= b * total_length + c0)
-        objective = total_length + math.floor(refuel.refuel_metres * _CM) * refuels
-    model.minimize(objective)
-    solver = new_solver(time_limit, seed=seed, deterministic=True)
-    solver.parameters.linearization_level = 2
-    if refuel is not None:
-        # measured: presolve spends the whole budget on the refuel terms before
-        # the first bound, while the search alone proves them in a fraction of it
-        solver.parameters.cp_model_presolve = False
-    status = run_solver(solver, model)
-    dtime = float(solver.deterministic_time)
-    if status == cp_model.INFEASIBLE:
-        return None
-    if status == cp_model.OPTIMAL:
-        found = round(solver.objective_value)
-        r = int(solver.value(refuels)) if refuel is not None else None
-        return WalkBound(Fraction(found, _CM), True, dtime, r)
-    bound = max(0, math.ceil(solver.best_objective_bound - 1e-6))
-    return WalkBound(Fraction(bound, _CM), False, dtime)
+    if tc is not None:
+        walks.inside_runs(tc, tc_present)
+    return walks.solve(time_limit, seed, at_least)
 
 
 @dataclass(frozen=True)
@@ -494,14 +537,11 @@ def store_walk_bound(
     end = range(k + 1, 2 * k + 1)
     visits = range(2 * k + 1, 2 * k + 1 + len(nodes))
     labels: list[int | None] = [tc, *starts, *([None] * k), *nodes]
-    detour_cm = _detour_table(refuel, closure, [w for w in labels if w is not None])
-    model = cp_model.CpModel()
+    walks = _WalkModel(refuel, _detour_table(refuel, closure, [w for w in labels if w is not None]))
+    model = walks.model
     arcs: list[tuple[int, int, cp_model.LiteralT]] = []
     into: dict[int, list[tuple[int, cp_model.LiteralT]]] = {j: [] for j in range(len(labels))}
-    length: list[tuple[int, cp_model.IntVar]] = []
-    detours: list[tuple[int, cp_model.IntVar]] = []
-    stops: list[cp_model.IntVar] = []
-    runs: list[cp_model.IntVar] = []
+    runs: list[cp_model.LinearExprT] = []
 
     def arc(i: int, j: int) -> None:
         lit = model.new_bool_var(f"x_{i}_{j}")
@@ -517,18 +557,7 @@ def store_walk_bound(
         if not math.isfinite(d):
             model.add(lit == 0)
             return
-        if c := math.floor(d * _CM):
-            length.append((c, lit))
-        if refuel is None:
-            return
-        detour = detour_cm(a, b)
-        if detour is None:
-            return
-        y = model.new_bool_var(f"refuel_{i}_{j}")
-        model.add_implication(y, lit)
-        stops.append(y)
-        if detour:
-            detours.append((detour, y))
+        walks.leg(lit, i, j, a, b, d)
 
     for s, e in zip(first, end, strict=True):
         arc(depot, s)  # a first segment starts at its start
@@ -560,47 +589,8 @@ def store_walk_bound(
             u = units[kind][j - visits.start] if j in visits else 0
             for i, lit in into[j]:
                 model.add(load[j] >= load[i] + u).only_enforce_if(lit)
-
-    def total(terms: list[tuple[int, cp_model.IntVar]]) -> cp_model.LinearExpr:
-        return cp_model.LinearExpr.weighted_sum([x for _, x in terms], [c for c, _ in terms])
-
-    if refuel is not None:
-        loop = detour_cm(tc, tc)
-        if loop is not None:
-            inside = model.new_int_var(0, len(runs), "refuels_inside_runs")
-            model.add(inside <= cp_model.LinearExpr.sum(runs))
-            stops.append(inside)
-            if loop:
-                detours.append((loop, inside))
-    if at_least > 0:
-        model.add(total(length) >= math.floor(at_least * _CM))
-    total_length = total(length + detours)
-    refuels = cp_model.LinearExpr.sum(stops)
-    objective = total_length
-    if refuel is not None:
-        a = math.ceil(refuel.after * _ENERGY_SCALE)
-        b = math.floor(refuel.rate * _ENERGY_SCALE / _CM)
-        c0 = math.floor(refuel.rest * _ENERGY_SCALE)
-        model.add(a * refuels >= b * total_length + c0)
-        objective = total_length + math.floor(refuel.refuel_metres * _CM) * refuels
-    model.minimize(objective)
-    solver = new_solver(time_limit, seed=seed, deterministic=True)
-    solver.parameters.linearization_level = 2
-    if k == 1 and len(nodes) >= _LEAN_LP_NODES:
-        for cuts in _GENERIC_CUTS:
-            setattr(solver.parameters, cuts, False)
-    if refuel is not None:
-        solver.parameters.cp_model_presolve = False  # as in walk_bound
-    status = run_solver(solver, model)
-    dtime = float(solver.deterministic_time)
-    if status == cp_model.INFEASIBLE:
-        return None
-    if status == cp_model.OPTIMAL:
-        found = round(solver.objective_value)
-        r = int(solver.value(refuels)) if refuel is not None else None
-        return WalkBound(Fraction(found, _CM), True, dtime, r)
-    bound = max(0, math.ceil(solver.best_objective_bound - 1e-6))
-    return WalkBound(Fraction(bound, _CM), False, dtime)
+    walks.inside_runs(tc, runs)
+    return walks.solve(time_limit, seed, at_least, lean=k == 1 and len(nodes) >= _LEAN_LP_NODES)
 
 
 def refuel_detours(
