@@ -399,8 +399,11 @@ _JOINT_IMPROVE_SHARE = 0.30
 #: with one AUV 45 846 -> 45 629; problem_6 with 2 AUVs in joint mode
 #: 25 331 -> 25 218).  A descent inside each search instead (a quarter of its
 #: work) lengthened problem_2 with 2 AUVs in ga mode by 3.3 %: the search
-#: needs its work.
-_POLISH_SHARE = 0.10
+#: needs its work.  0.20 against 0.10 (the descent taking the route that ends
+#: last first, same cells and settings): never longer, shorter in 3
+#: (problem_5 with one AUV 45 629 -> 45 585, problem_5 with 2 AUVs in ga mode
+#: 25 207 -> 25 147); CP-SAT's share in ga mode goes from 0.3 to 0.2.
+_POLISH_SHARE = 0.20
 
 #: In ``joint`` mode with a search across the AUVs, the polish's share (it and
 #: the search across, 0.30 since, share what the search across had alone).
