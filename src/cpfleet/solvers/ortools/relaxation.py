@@ -138,7 +138,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Collection, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 
 import numpy as np
@@ -527,9 +527,9 @@ def store_walk_bound(
         return None  # a visit that no store holds
     if k == 0:
         return None if nodes else WalkBound(Fraction(0), True)
-    if not nodes or (nonempty and len(nodes) < k):
-        if nodes or nonempty:
-            return None
+    if nonempty and len(nodes) < k:
+        return None
+    if not nodes:
         return WalkBound(Fraction(0), True, refuels=0 if refuel is not None else None)
     # nodes: 0 the TC (the depot), then the starts, the walks' ends, the visits
     depot = 0
@@ -846,8 +846,8 @@ def _pool_bound(
     if walk is None:
         return None
     proven = walk.optimal
-    stores = _store_terms(instance, pool)
-    if stores is not None and proven and tc_index is not None:
+    stores = _store_terms(instance, pool) if proven and tc_index is not None else None
+    if stores is not None and tc_index is not None:
         # each AUV's own stores: its runs come where they fill, in what the
         # plain walk left (the legs below get what this leaves, from its
         # length as a floor; measured: a floor here slows the search down)
@@ -863,9 +863,8 @@ def _pool_bound(
         )
         spent = walk.deterministic_time + (kept.deterministic_time if kept else 0.0)
         if kept is not None and kept.length > walk.length:
-            walk = WalkBound(kept.length, kept.optimal, spent)
-        else:
-            walk = WalkBound(walk.length, walk.optimal, spent)
+            walk = kept
+        walk = replace(walk, deterministic_time=spent)
     # the energy balance's least refuels, each with the least detour
     refuels = 0
     if can_refuel and after > 0:
