@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from fractions import Fraction
 
 import numpy as np
@@ -22,6 +23,7 @@ from cpfleet.solvers.ortools.relaxation import (
     least_sends,
     metric_closure,
     refuel_detours,
+    refuel_floor,
     refuel_stops,
     relaxation_bound,
     store_walk_bound,
@@ -432,6 +434,64 @@ def test_a_refuel_after_a_pure_navigation_may_use_a_dock_on_the_way() -> None:
     assert via[0, 0] == pytest.approx(0.0)
     # no stop at all: no refuel on the leg
     assert np.isinf(refuel_detours((), closure, [0], [1])[0, 0])
+
+
+def test_the_battery_counts_a_dock_leg_at_least_its_floor() -> None:
+    # the line of the test above: p at 0, q at 20, p's dock at -10, w at 15 (dock at 16)
+    xs = np.array([0.0, 20.0, -10.0, 15.0, 16.0])
+    closure = np.abs(xs[:, None] - xs[None, :])
+    # from p: max(10, 25) + 30 - 20; via w: 15 + max(1, 25) + 4 - 20
+    own = refuel_detours(((0, 2),), closure, [0], [1], dock_leg_floor=25.0)
+    assert own[0, 0] == pytest.approx(35.0)
+    via = refuel_detours(((0, 2), (3, 4)), closure, [0], [1], dock_leg_floor=25.0)
+    assert via[0, 0] == pytest.approx(24.0)
+    # a floor below every dock leg changes nothing
+    assert refuel_detours(((0, 2),), closure, [0], [1], dock_leg_floor=5.0)[0, 0] == own[0, 0] - 15
+
+
+def test_a_refuel_that_keeps_its_floor_needs_another_refuel() -> None:
+    # waypoints on a line at 0, 10, 20, 30; a dock at 12 serves all of them
+    xs = np.array([0.0, 10.0, 20.0, 30.0, 12.0])
+    closure = np.abs(xs[:, None] - xs[None, :])
+    stops = ((0, 4), (1, 4), (2, 4), (3, 4))
+    terms = RefuelTerms(
+        stops=stops,
+        after=Fraction(37, 2),
+        rate=Fraction(1),
+        rest=Fraction(0),
+        refuel_metres=Fraction(0),
+    )
+    plain = walk_bound([0], [1, 2, 3], None, 0, [False], closure, time_limit=2.0, refuel=terms)
+    # 30 m; two refuels: from 10 into 20 (detour 0) and from 0 into 10 (4),
+    # 34 m of battery within 2 x 18.5
+    assert plain is not None and plain.optimal and plain.refuels == 2
+    assert plain.length == Fraction(3399, 100)
+    # every refuel starts with 6 left: the refuel from 10 costs the battery
+    # max(2, 6) + 8 - 10 = 4, so 38 > 37 and a third refuel comes on 20 -> 30
+    # (detour 8 + 18 - 10 = 16): 30 + 4 + 0 + 16 m
+    kept = walk_bound(
+        [0],
+        [1, 2, 3],
+        None,
+        0,
+        [False],
+        closure,
+        time_limit=2.0,
+        refuel=replace(terms, floor=Fraction(6)),
+    )
+    assert kept is not None and kept.optimal and kept.refuels == 3
+    assert kept.length == Fraction(4998, 100)  # 50 m, a centimetre off each detour
+
+
+def test_a_refuel_starts_with_the_reserve_less_what_the_steps_at_one_waypoint_drain() -> None:
+    inst = compile_instance(tiny_mission(**CASES["transmissions"]))  # type: ignore[arg-type]
+    groups = [g.index for g in inst.groups]
+    c = inst.mission.constants
+    reserve = Fraction(str(c.navigation_reserve))
+    # the circles keep the reserve; at the TC two sends drain the most
+    assert refuel_floor(inst, ["rexrov1"], groups) == reserve - 2 * Fraction(str(c.send_energy))
+    low = compile_instance(tiny_mission(**CASES["transmissions"], initial_energy=5.0))  # type: ignore[arg-type]
+    assert refuel_floor(low, ["rexrov1"], groups) == 5 - 2 * Fraction(str(c.send_energy))
 
 
 def test_the_relaxation_knows_every_waypoint_a_refuel_may_start_from() -> None:

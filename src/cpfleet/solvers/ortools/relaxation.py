@@ -70,6 +70,25 @@ route navigates: the last navigation leaves ``reserve``).  Summing,
 whose least solution is found by iterating from ``R = 0``.  ``T`` grows with
 ``L`` and ``R``, so these lower values give a lower bound on ``T``.
 
+**The battery at a refuel.**  ``rexrov_refuelling`` sets the battery to its
+capacity whatever it held, so the energy ``e_r`` it starts with is lost.
+Navigations and circles (``rexrov_explore_ob``) keep the navigation reserve
+``rho``; since the last of them (or the start, or the previous refuel, which
+leaves ``after >= rho``) only actions that do not keep it drained the
+battery, at one waypoint: at most ``m``, the most the pool's visits at one
+waypoint drain with such actions (largest options; two sends at the TC).
+Actions repeated only to drain the battery drain as much as they lower
+``e_r``, so they cancel in the balance.  Hence
+
+.. math:: e_r \\ge \\max(\\mathit{rate}\\, d^*(w, k(w)),\\ F), \\qquad
+          F = \\max(0, \\min(\\rho, e_0) - m)
+
+and a refuel costs the battery its detour with the dock leg counted at least
+``F / rate`` metres (:func:`refuel_detours`' ``dock_leg_floor``): ``rate
+(d*(p, w) + max(d*(w, k), F / rate) + d*(k, q) - d*(p, q)) >= 0``.  The
+least such battery detour replaces ``rate delta`` in the balance above (its
+time stays ``delta``'s), and each leg's in the walks with refuels on the legs.
+
 Fleet
 -----
 For the whole fleet (``K`` AUVs with work, each route a walk from its own
@@ -115,9 +134,10 @@ TC costs ``2 d*(tc, k(tc))``.  Nothing is removed from the walk but the docks
 ones optional and allowed last), so every route of the mission maps to one of
 these walks with its refuels on their legs.  The walks minimise
 ``L + R (t_recharge + t_undock) / sigma`` subject to the battery balance
-``after R >= rate L + W + E_f - e_0`` with ``L`` the detours included; CP-SAT
-proves it, in what the plain walk left of its budget and with the plain walk's
-proven length as a floor, and the larger of the two totals is the pool's bound.
+``after R >= rate L + W + E_f - e_0`` with ``L`` the detours included (in
+the balance, the battery's detours above); CP-SAT proves it, in what the
+plain walk left of its budget and with the plain walk's proven length as a
+floor, and the larger of the two totals is the pool's bound.
 
 The ASV
 -------
@@ -156,6 +176,7 @@ __all__ = [
     "asv_bound",
     "least_sends",
     "metric_closure",
+    "refuel_floor",
     "relaxation_bound",
     "store_walk_bound",
     "walk_bound",
@@ -231,6 +252,12 @@ class RefuelTerms:
     refuel_metres
         A refuel's own time (recharge and undock) in metres of travel:
         ``(t_recharge + t_undock) / sigma``.
+    floor
+        Energy every refuel starts with at least (see "The battery at a
+        refuel" in the module docstring): the refuel returns at most
+        ``after - max(rate d*(w, k(w)), floor)``, so the battery's detour of a
+        refuel counts its dock leg at least ``floor / rate`` metres (its
+        length in the walk stays the detour's).
     """
 
     stops: tuple[tuple[int, int], ...]
@@ -238,6 +265,12 @@ class RefuelTerms:
     rate: Fraction
     rest: Fraction
     refuel_metres: Fraction
+    floor: Fraction = Fraction(0)
+
+    @property
+    def dock_leg_floor(self) -> float:
+        """``floor / rate``: metres of the dock leg the battery counts at least."""
+        return float(self.floor / self.rate) if self.rate > 0 else 0.0
 
 
 #: From this many nodes on, :func:`store_walk_bound` bounds one AUV's walk
@@ -274,12 +307,18 @@ class _WalkModel:
     true walk stays feasible).
     """
 
-    def __init__(self, refuel: RefuelTerms | None, detour_cm: Callable[[int, int], int | None]):
+    def __init__(
+        self,
+        refuel: RefuelTerms | None,
+        detour_cm: Callable[[int, int], tuple[int, int] | None],
+    ):
         self.model = cp_model.CpModel()
         self.refuel = refuel
         self.detour_cm = detour_cm
         self.length: list[tuple[int, cp_model.IntVar]] = []
         self.detours: list[tuple[int, cp_model.IntVar]] = []
+        # the refuels' detours as the battery counts them (RefuelTerms.floor)
+        self.battery: list[tuple[int, cp_model.IntVar]] = []
         self.stops: list[cp_model.IntVar] = []
 
     def leg(self, lit: cp_model.IntVar, i: int, j: int, a: int, b: int, metres: float) -> None:
@@ -294,8 +333,10 @@ class _WalkModel:
         y = self.model.new_bool_var(f"refuel_{i}_{j}")
         self.model.add_implication(y, lit)
         self.stops.append(y)
-        if detour:
-            self.detours.append((detour, y))
+        if detour[0]:
+            self.detours.append((detour[0], y))
+        if detour[1]:
+            self.battery.append((detour[1], y))
 
     def inside_runs(self, tc: int, runs: Sequence[cp_model.LinearExprT]) -> None:
         """At most one refuel between the sends of each run (``runs``: 1 where a run is)."""
@@ -307,8 +348,10 @@ class _WalkModel:
         inside = self.model.new_int_var(0, len(runs), "refuels_inside_runs")
         self.model.add(inside <= cp_model.LinearExpr.sum(runs))
         self.stops.append(inside)
-        if loop:
-            self.detours.append((loop, inside))
+        if loop[0]:
+            self.detours.append((loop[0], inside))
+        if loop[1]:
+            self.battery.append((loop[1], inside))
 
     def solve(
         self, time_limit: float, seed: int, at_least: Fraction, lean: bool = False
@@ -332,7 +375,7 @@ class _WalkModel:
             a = math.ceil(refuel.after * _ENERGY_SCALE)
             b = math.floor(refuel.rate * _ENERGY_SCALE / _CM)
             c0 = math.floor(refuel.rest * _ENERGY_SCALE)
-            model.add(a * refuels >= b * total_length + c0)
+            model.add(a * refuels >= b * total(self.length + self.battery) + c0)
             objective = total_length + math.floor(refuel.refuel_metres * _CM) * refuels
         model.minimize(objective)
         solver = new_solver(time_limit, seed=seed, deterministic=True)
@@ -594,13 +637,19 @@ def store_walk_bound(
 
 
 def refuel_detours(
-    stops: Sequence[tuple[int, int]], closure: np.ndarray, froms: Sequence[int], tos: Sequence[int]
+    stops: Sequence[tuple[int, int]],
+    closure: np.ndarray,
+    froms: Sequence[int],
+    tos: Sequence[int],
+    dock_leg_floor: float = 0.0,
 ) -> np.ndarray:
     """Least refuel detours (metres) on the legs ``froms[i] -> tos[j]``.
 
-    ``D[i, j] = min_w d*(p, w) + d*(w, k(w)) + d*(k(w), q) - d*(p, q)`` over the
-    ``stops`` ``(w, k(w))``: sail to ``w`` (or stay, ``w = p``), refuel there,
-    go on from the dock.  ``inf`` where no stop is reachable.
+    ``D[i, j] = min_w d*(p, w) + max(d*(w, k(w)), f) + d*(k(w), q) - d*(p, q)``
+    over the ``stops`` ``(w, k(w))``: sail to ``w`` (or stay, ``w = p``),
+    refuel there, go on from the dock; ``f`` is ``dock_leg_floor`` (0: the
+    detour's length; the battery's detour of :class:`RefuelTerms` counts the
+    dock leg at least ``floor / rate``).  ``inf`` where no stop is reachable.
     """
     out = np.full((len(froms), len(tos)), np.inf)
     if not stops or not froms or not tos:
@@ -609,7 +658,8 @@ def refuel_detours(
     ks = np.array([k for _, k in stops], dtype=np.intp)
     p = np.asarray(froms, dtype=np.intp)
     q = np.asarray(tos, dtype=np.intp)
-    into = closure[np.ix_(p, ws)] + closure[ws, ks][None, :]  # p -> w -> k(w)
+    dock_legs = np.maximum(closure[ws, ks], dock_leg_floor)
+    into = closure[np.ix_(p, ws)] + dock_legs[None, :]  # p -> w -> k(w)
     onward = closure[np.ix_(ks, q)]  # k(w) -> q
     for i in range(len(p)):
         out[i] = np.min(into[i][:, None] + onward, axis=0)
@@ -622,22 +672,28 @@ def refuel_detours(
 
 def _detour_table(
     refuel: RefuelTerms | None, closure: np.ndarray, labels: Sequence[int]
-) -> Callable[[int, int], int | None]:
-    """``(p, q) -> `` least refuel detour in centimetres rounded down (``None``: none)."""
+) -> Callable[[int, int], tuple[int, int] | None]:
+    """``(p, q) -> `` least refuel detour and battery detour (:class:`RefuelTerms`)
+    in centimetres rounded down (``None``: no refuel on that leg)."""
     points = sorted(set(labels))
     where = {w: i for i, w in enumerate(points)}
-    table = (
-        refuel_detours(refuel.stops, closure, points, points)
-        if refuel is not None
-        else np.full((len(points), len(points)), np.inf)
+    none = np.full((len(points), len(points)), np.inf)
+    table = refuel_detours(refuel.stops, closure, points, points) if refuel is not None else none
+    battery = (
+        refuel_detours(refuel.stops, closure, points, points, refuel.dock_leg_floor)
+        if refuel is not None and refuel.floor > 0
+        else table
     )
 
-    def detour(p: int, q: int) -> int | None:
+    def centimetres(metres: float) -> int:
+        # less one centimetre for the floating-point sums
+        return max(0, math.floor(metres * _CM) - 1)
+
+    def detour(p: int, q: int) -> tuple[int, int] | None:
         best = float(table[where[p], where[q]])
         if not math.isfinite(best):
             return None
-        # less one centimetre for the floating-point sums
-        return max(0, math.floor(best * _CM) - 1)
+        return centimetres(best), centimetres(float(battery[where[p], where[q]]))
 
     return detour
 
@@ -704,17 +760,53 @@ def _refuel_detour(
     tos: Collection[str],
     index: Mapping[str, int],
     closure: np.ndarray,
+    dock_leg_floor: float = 0.0,
 ) -> tuple[bool, Fraction]:
     """Whether any refuel is possible, and the least detour (metres) on a leg
-    ``froms -> tos`` (a pure navigation to the refuel's start included)."""
+    ``froms -> tos`` (a pure navigation to the refuel's start included; the
+    dock leg at least ``dock_leg_floor``, see :func:`refuel_detours`)."""
     if not stops:
         return False, Fraction(0)
-    table = refuel_detours(stops, closure, [index[p] for p in froms], [index[q] for q in tos])
+    table = refuel_detours(
+        stops, closure, [index[p] for p in froms], [index[q] for q in tos], dock_leg_floor
+    )
     best = float(table.min()) if table.size else math.inf
     if not math.isfinite(best):
         return False, Fraction(0)
     # rounded down to the centimetre, less one for the floating-point sums
     return True, Fraction(max(0, math.floor(best * _CM) - 1), _CM)
+
+
+def refuel_floor(
+    instance: PlanningInstance, auvs: Collection[str], groups: Collection[int]
+) -> Fraction:
+    """Energy every refuel of ``auvs`` doing ``groups`` starts with at least.
+
+    ``max(0, min(reserve, e_0) - m)`` (see "The battery at a refuel" in the
+    module docstring): ``m`` the most the steps at one waypoint drain with
+    actions that do not keep the navigation reserve (the visits of the
+    groups there with their largest options, two sends at the TC), ``e_0``
+    the least initial energy of the AUVs.
+    """
+    mission = instance.mission
+    c = mission.constants
+    reserve = to_fraction(c.navigation_reserve)
+    if reserve <= 0 or not auvs:
+        return Fraction(0)
+    at: dict[str, Fraction] = {}
+    for g in groups:
+        loose = [
+            sum((x.energy for x in o.actions if x.min_energy < x.energy + reserve), Fraction(0))
+            for a in auvs
+            if (o := instance.option(a, g)) is not None
+        ]
+        w = instance.groups[g].waypoint
+        at[w] = at.get(w, Fraction(0)) + max(loose, default=Fraction(0))
+    tc = instance.transmission_centre
+    if tc is not None:
+        at[tc] = at.get(tc, Fraction(0)) + 2 * to_fraction(c.send_energy)
+    start = min(to_fraction(mission.auv(a).energy) for a in auvs)
+    return max(Fraction(0), min(reserve, start) - max(at.values(), default=Fraction(0)))
 
 
 def _pool_bound(
@@ -815,6 +907,12 @@ def _pool_bound(
             )
     stops = refuel_stops(instance, pool.auvs, index)
     can_refuel, delta = _refuel_detour(stops, froms, tos, index, closure)
+    # what every refuel leaves in the battery, and the least detour the
+    # battery pays for a refuel (its dock leg at least floor / rate metres)
+    floor = refuel_floor(instance, pool.auvs, pool.groups)
+    battery_delta = delta
+    if can_refuel and floor > 0 and rate > 0:
+        _, battery_delta = _refuel_detour(stops, froms, tos, index, closure, float(floor / rate))
     terms: RefuelTerms | None = None
     if refuel_legs and can_refuel and after > 0:
         terms = RefuelTerms(
@@ -823,6 +921,7 @@ def _pool_bound(
             rate=rate,
             rest=work_energy + final - e0,
             refuel_metres=per_refuel / sigma,
+            floor=floor,
         )
     # walks
     starts = [index[v.start] for v in vehicles]
@@ -869,7 +968,7 @@ def _pool_bound(
     refuels = 0
     if can_refuel and after > 0:
         for _ in range(1000):
-            need = rate * (walk.length + refuels * delta) + work_energy + final - e0
+            need = rate * (walk.length + refuels * battery_delta) + work_energy + final - e0
             least = max(0, math.ceil(need / after))
             if least <= refuels:
                 break
