@@ -354,12 +354,18 @@ class _WalkModel:
             self.battery.append((loop[1], inside))
 
     def solve(
-        self, time_limit: float, seed: int, at_least: Fraction, lean: bool = False
+        self,
+        time_limit: float,
+        seed: int,
+        at_least: Fraction,
+        lean: bool = False,
+        objective_at_least: Fraction = Fraction(0),
     ) -> WalkBound | None:
         """Minimise, and return CP-SAT's proven bound (``None``: no walk exists).
 
-        ``at_least`` is a floor on ``L`` without refuels; ``lean`` turns CP-SAT's
-        generic cuts off (:data:`_GENERIC_CUTS`).
+        ``at_least`` is a floor on ``L`` without refuels, ``objective_at_least``
+        one on the objective (metres); ``lean`` turns CP-SAT's generic cuts off
+        (:data:`_GENERIC_CUTS`).
         """
         model, refuel = self.model, self.refuel
 
@@ -377,6 +383,8 @@ class _WalkModel:
             c0 = math.floor(refuel.rest * _ENERGY_SCALE)
             model.add(a * refuels >= b * total(self.length + self.battery) + c0)
             objective = total_length + math.floor(refuel.refuel_metres * _CM) * refuels
+        if objective_at_least > 0:
+            model.add(objective >= math.floor(objective_at_least * _CM))
         model.minimize(objective)
         solver = new_solver(time_limit, seed=seed, deterministic=True)
         solver.parameters.linearization_level = 2
@@ -413,6 +421,7 @@ def walk_bound(
     extra_runs: int = 0,
     refuel: RefuelTerms | None = None,
     at_least: Fraction = Fraction(0),
+    objective_at_least: Fraction = Fraction(0),
 ) -> WalkBound | None:
     """Shortest set of walks, one from each start, through ``nodes`` and ``runs`` TC nodes.
 
@@ -429,7 +438,8 @@ def walk_bound(
     balance ``after * R >= rate * L + rest`` (see :class:`RefuelTerms`;
     coefficients rounded so that every true walk stays feasible).
     ``at_least`` is a proven bound on the walks' metres without the refuels,
-    which gives the relaxation a floor to start from.
+    which gives the relaxation a floor to start from; ``objective_at_least``
+    one on the objective (a relaxation of this model's proven optimum).
 
     CP-SAT solves the circuit through every start, node and TC node in
     which an arc into a start ends the previous walk at no cost; it runs one
@@ -485,7 +495,7 @@ def walk_bound(
     model.add_circuit(arcs)
     if tc is not None:
         walks.inside_runs(tc, tc_present)
-    return walks.solve(time_limit, seed, at_least)
+    return walks.solve(time_limit, seed, at_least, objective_at_least=objective_at_least)
 
 
 @dataclass(frozen=True)
@@ -809,6 +819,12 @@ def refuel_floor(
     return max(Fraction(0), min(reserve, start) - max(at.values(), default=Fraction(0)))
 
 
+def _floor_binds(terms: RefuelTerms, closure: np.ndarray) -> bool:
+    """Whether the battery's floor lengthens some refuel's dock leg (see :class:`RefuelTerms`)."""
+    least = terms.dock_leg_floor
+    return terms.floor > 0 and any(float(closure[w, k]) < least for w, k in terms.stops)
+
+
 def _pool_bound(
     instance: PlanningInstance,
     pool: _Pool,
@@ -980,26 +996,44 @@ def _pool_bound(
         # the refuels on the legs, in the budget the walks left (when the plain
         # walk could not be proven, neither can these), from the walk's proven
         # length as a floor: the walk's length holds their detours and own time
-        legs = walk_bound(
-            starts,
-            nodes,
-            tc_index,
-            runs,
-            first,
-            closure,
-            time_limit=left,
-            seed=seed,
-            nonempty=nonempty,
-            at_least=walk.length,
-            # without runs removed, every run of a route has its TC node
-            extra_runs=max(0, min(most_sends, len(nodes) + k) - runs),
-            refuel=terms,
-        )
+        proven_length = walk.length
+
+        def on_legs(refuel: RefuelTerms, budget: float, floor: Fraction) -> WalkBound | None:
+            return walk_bound(
+                starts,
+                nodes,
+                tc_index,
+                runs,
+                first,
+                closure,
+                time_limit=budget,
+                seed=seed,
+                nonempty=nonempty,
+                at_least=proven_length,
+                # without runs removed, every run of a route has its TC node
+                extra_runs=max(0, min(most_sends, len(nodes) + k) - runs),
+                refuel=refuel,
+                objective_at_least=floor,
+            )
+
+        # first without the battery's floor at the refuels, whose model CP-SAT
+        # proves faster (measured: problem_6 with 3 AUVs in ga mode, 0.31
+        # against 0.45 deterministic s, the same optimum); then, in what that
+        # left, with it and from that optimum (its walks are among those)
+        legs = on_legs(replace(terms, floor=Fraction(0)), left, Fraction(0))
         if legs is not None:
+            spent = legs.deterministic_time
+            rest = left - spent
+            if legs.optimal and rest > 0.01 and _floor_binds(terms, closure):
+                kept = on_legs(terms, rest, legs.length)
+                if kept is not None:
+                    spent += kept.deterministic_time
+                    if kept.length > legs.length:
+                        legs = kept
             walk = WalkBound(
                 walk.length,
                 walk.optimal,
-                walk.deterministic_time + legs.deterministic_time,
+                walk.deterministic_time + spent,
                 legs.refuels,
             )
             total = max(total, sigma * legs.length + actions + sends * instance.send_duration())
