@@ -235,7 +235,8 @@ class RefuelTerms:
     refuel from ``p`` itself); between two sends of one run at the TC the same
     with ``p = q = tc``.  With ``R`` refuels and ``L`` metres in all
     (detours included) the battery balance of the module docstring reads
-    ``after * R >= rate * L + rest``.
+    ``after * R >= rate * L + rest``, where with a ``floor`` each refuel's
+    detour in ``L`` counts its dock leg at least ``floor / rate`` metres.
 
     Attributes
     ----------
@@ -303,8 +304,9 @@ class _WalkModel:
     it and differ only in their graphs.  The objective is the walks' metres
     ``L`` (the arcs' lengths, with ``refuel`` the refuels' detours too), or
     with ``refuel`` ``L + refuel_metres * R`` subject to the battery balance
-    ``after * R >= rate * L + rest`` (coefficients rounded so that every
-    true walk stays feasible).
+    ``after * R >= rate * L' + rest``, ``L'`` with the battery's detours
+    (:attr:`RefuelTerms.floor`; coefficients rounded so that every true walk
+    stays feasible).
     """
 
     def __init__(
