@@ -112,10 +112,12 @@ from cpfleet.mission import DISTANCE_DECIMALS, MAX_DISTANCE, GoalKind, Mission
 # imports this module (its current fields), so this one must not import it first.
 FloatArray = NDArray[np.float64]
 
+
 __all__ = [
     "CIRCLE_SAMPLES",
     "MIN_GROUND_SPEED",
     "CurrentField",
+    "SeaCurrent",
     "as_current_field",
     "current_aware_mission",
     "water_factors",
@@ -128,6 +130,30 @@ CIRCLE_SAMPLES = 360
 MIN_GROUND_SPEED = 1e-6
 
 _COLUMNS = ("x", "y", "u", "v")
+
+
+@dataclass(frozen=True, slots=True)
+class SeaCurrent:
+    """A constant, uniform sea current ``(u, v)`` in m/s (x and y components)."""
+
+    u: float = 0.0
+    v: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("u", "v"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise CpfleetInputError(f"SeaCurrent: {name} must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise CpfleetInputError(f"SeaCurrent: {name} must be finite, got {value!r}")
+
+    @property
+    def vector(self) -> FloatArray:
+        return np.array([float(self.u), float(self.v)])
+
+    @property
+    def speed(self) -> float:
+        return math.hypot(self.u, self.v)
 
 
 @dataclass(frozen=True, eq=False)
@@ -416,7 +442,7 @@ def as_current_field(current: object) -> CurrentField | None:
     """``current`` as a :class:`CurrentField`, or ``None`` for still water.
 
     Accepts ``None``, a :class:`CurrentField`, a
-    :class:`~cpfleet.simulator.disturbances.SeaCurrent` or a pair ``(u, v)``
+    :class:`SeaCurrent` or a pair ``(u, v)``
     (a sequence or a numpy array).
 
     Raises
@@ -426,8 +452,6 @@ def as_current_field(current: object) -> CurrentField | None:
     TypeError
         For anything else.
     """
-    from cpfleet.simulator.disturbances import SeaCurrent
-
     if current is None or isinstance(current, CurrentField):
         return current
     if isinstance(current, SeaCurrent):
@@ -513,7 +537,7 @@ def current_aware_mission(mission: Mission, current: object) -> Mission:
         The mission in still water.
     current
         ``None`` (the mission itself is returned), a pair ``(u, v)`` in m/s, a
-        :class:`~cpfleet.simulator.disturbances.SeaCurrent` or a
+        :class:`SeaCurrent` or a
         :class:`CurrentField` in the mission's coordinates.
 
     Returns

@@ -764,7 +764,7 @@ def solve(
         the reserve in every minimum-energy condition the planner enforces.
     current
         The forecast sea current to plan for: ``None`` (still water), a pair
-        ``(u, v)`` in m/s, a :class:`~cpfleet.simulator.disturbances.SeaCurrent`
+        ``(u, v)`` in m/s, a :class:`~cpfleet.currents.SeaCurrent`
         or a :class:`~cpfleet.currents.CurrentField`.  The mission planned is
         then :func:`cpfleet.currents.current_aware_mission` of ``mission``
         (direction-dependent water distances), and the plan is checked

@@ -36,7 +36,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from cpfleet.cli.simulate_cmd import allow_negative_pairs
+from cpfleet.cli.arguments import allow_negative_pairs
 from cpfleet.exceptions import CpfleetInputError
 
 __all__ = [

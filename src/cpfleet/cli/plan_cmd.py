@@ -37,6 +37,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from cpfleet.cli.arguments import check_domain_file
 from cpfleet.exceptions import CpfleetInputError
 from cpfleet.result import Result, Status
 
@@ -95,7 +96,6 @@ def _emit(text: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cpfleet plan`` with parsed ``args``; returns the exit status."""
-    from cpfleet.cli.solve_cmd import check_domain_file
     from cpfleet.integrations.popf import plan_block, unsolvable
     from cpfleet.loading import load_mission
 

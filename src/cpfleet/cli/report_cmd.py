@@ -42,6 +42,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from cpfleet.cli.arguments import check_domain_file
 from cpfleet.exceptions import CpfleetInputError
 
 if TYPE_CHECKING:
@@ -115,7 +116,6 @@ def register(subparsers: Any) -> None:
 
 def _check_files(args: argparse.Namespace) -> None:
     """Check the output location, the inputs and the report extra before any work."""
-    from cpfleet.cli.solve_cmd import check_domain_file
     from cpfleet.files import check_distinct_paths, check_output_path
     from cpfleet.report import require_plotly
 

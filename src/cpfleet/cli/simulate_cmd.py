@@ -74,6 +74,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cpfleet.cli.arguments import allow_negative_pairs, check_domain_file
 from cpfleet.exceptions import CpfleetInputError
 
 __all__ = ["register", "run"]
@@ -224,7 +225,6 @@ def _read_plan(spec: str) -> Any:
 
 def _check_files(args: argparse.Namespace) -> None:
     """Check the domain and every output location before simulating."""
-    from cpfleet.cli.solve_cmd import check_domain_file
     from cpfleet.files import check_distinct_paths, check_output_folder, check_output_path
 
     if args.report_out is not None:
@@ -393,7 +393,6 @@ def _monte_carlo_only(args: argparse.Namespace) -> None:
 
 def _run_monte_carlo(args: argparse.Namespace) -> int:
     """``cpfleet simulate --runs N``: Monte Carlo execution; returns the exit status."""
-    from cpfleet.cli.solve_cmd import check_domain_file
     from cpfleet.files import check_distinct_paths, check_output_path
     from cpfleet.simulator.montecarlo import (
         MonteCarloProgressLine,
@@ -496,26 +495,8 @@ def _run_monte_carlo(args: argparse.Namespace) -> int:
 
 
 # ---------------------------------------------------------------------------
-# the current arguments (shared with ``cpfleet solve``)
+# the current arguments
 # ---------------------------------------------------------------------------
-
-#: A number pair with a negative first component: ``-0.05,0``, ``-.1,-2e-2``.
-_NEGATIVE_PAIR = r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*,"
-
-
-def allow_negative_pairs(parser: argparse.ArgumentParser) -> None:
-    """Let ``parser`` read ``--current -0.05,0``: a value with a negative first number.
-
-    argparse takes an argument beginning with ``-`` for an option unless it
-    looks like a negative number; the parser's test of that
-    (``_negative_number_matcher``) is widened to number pairs.  The parser
-    has no option that looks like a number, so nothing else changes.
-    """
-    import re
-
-    matcher = getattr(parser, "_negative_number_matcher", None)
-    if matcher is not None:
-        parser._negative_number_matcher = re.compile(f"(?:{matcher.pattern})|(?:{_NEGATIVE_PAIR})")
 
 
 def read_current_field(args: argparse.Namespace) -> Any:

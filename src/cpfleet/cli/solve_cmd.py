@@ -76,11 +76,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-from cpfleet.cli.simulate_cmd import allow_negative_pairs
+from cpfleet.cli.arguments import allow_negative_pairs, check_domain_file
 from cpfleet.exceptions import CpfleetInputError
 from cpfleet.result import ProgressEvent, Result, Status
 
-__all__ = ["DEFAULT_PLAN_FILE", "check_domain_file", "register", "run"]
+__all__ = ["DEFAULT_PLAN_FILE", "register", "run"]
 
 #: Where the plan goes without ``--plan-out``.
 DEFAULT_PLAN_FILE = "plan.txt"
@@ -322,37 +322,6 @@ def _check_files(args: argparse.Namespace) -> None:
         from cpfleet.report import require_plotly
 
         require_plotly()
-
-
-def check_domain_file(path: Path) -> None:
-    """Read and parse ``path``; it must declare the actions cpfleet's plans use.
-
-    Raises
-    ------
-    CpfleetInputError
-        When the file is missing, unreadable, not PDDL, malformed, or lacks an
-        action (or has another parameter count) that cpfleet's plans use.
-    """
-    from cpfleet.pddl.domain import read_domain
-    from cpfleet.resources import domain_path
-
-    if path.is_dir():
-        raise CpfleetInputError(f"--domain: {path} is a directory, not a PDDL domain file")
-    domain = read_domain(path)
-    reference = read_domain(domain_path())
-    theirs = {name: len(a.parameters) for name, a in domain.actions.items()}
-    missing = [
-        f"{name} ({len(a.parameters)} parameters)"
-        for name, a in reference.actions.items()
-        if theirs.get(name) != len(a.parameters)
-    ]
-    if missing:
-        raise CpfleetInputError(
-            f"domain {domain.name!r} is not an oil-platform domain cpfleet can plan for: "
-            f"it lacks {', '.join(missing[:4])}" + (" ..." if len(missing) > 4 else ""),
-            source=path,
-            field="--domain",
-        )
 
 
 def run(args: argparse.Namespace) -> int:

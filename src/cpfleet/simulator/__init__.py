@@ -12,6 +12,7 @@
   and faults, on Dask (:mod:`cpfleet.simulator.montecarlo`, the ``sim`` extra).
 """
 
+from cpfleet.currents import SeaCurrent
 from cpfleet.simulator.actions import ActionKind, GroundAction, ground_action
 from cpfleet.simulator.config import DEFAULT_STEP, SimulationConfig
 from cpfleet.simulator.dispatcher import Dispatcher, ReplanPolicy
@@ -21,7 +22,6 @@ from cpfleet.simulator.disturbances import (
     Disturbances,
     Fault,
     Perturbation,
-    SeaCurrent,
     parse_current,
     parse_fault,
 )

@@ -26,16 +26,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cpfleet.currents import CurrentField, SeaCurrent
 from cpfleet.exceptions import CpfleetInputError
 from cpfleet.plan.timed_plan import TimedAction
 from cpfleet.simulator.kinematics import FloatArray
-
-if TYPE_CHECKING:
-    from cpfleet.currents import CurrentField
 
 __all__ = [
     "BatteryFault",
@@ -43,7 +40,6 @@ __all__ = [
     "Disturbances",
     "Fault",
     "Perturbation",
-    "SeaCurrent",
     "parse_current",
     "parse_fault",
 ]
@@ -56,30 +52,6 @@ def _finite(owner: str, name: str, value: float, *, positive: bool = False) -> N
         raise CpfleetInputError(f"{owner}: {name} must be > 0, got {value!r}")
     if not positive and value < 0:
         raise CpfleetInputError(f"{owner}: {name} must be >= 0, got {value!r}")
-
-
-@dataclass(frozen=True, slots=True)
-class SeaCurrent:
-    """A constant, uniform sea current ``(u, v)`` in m/s (x and y components)."""
-
-    u: float = 0.0
-    v: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name in ("u", "v"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise CpfleetInputError(f"SeaCurrent: {name} must be a number, got {value!r}")
-            if not math.isfinite(value):
-                raise CpfleetInputError(f"SeaCurrent: {name} must be finite, got {value!r}")
-
-    @property
-    def vector(self) -> FloatArray:
-        return np.array([float(self.u), float(self.v)])
-
-    @property
-    def speed(self) -> float:
-        return math.hypot(self.u, self.v)
 
 
 @dataclass(frozen=True, slots=True)
@@ -265,8 +237,6 @@ class Disturbances:
         faults: Sequence[Fault] = (),
         seed: int | None = None,
     ) -> None:
-        from cpfleet.currents import CurrentField
-
         self.field: CurrentField | None = None
         if isinstance(current, CurrentField):
             if current.is_uniform:  # the uniform path, exactly as a SeaCurrent

@@ -87,7 +87,7 @@ from typing import Any
 import numpy as np
 
 from cpfleet.cluster import ProgressBar, distributed, open_client
-from cpfleet.currents import CurrentField
+from cpfleet.currents import CurrentField, SeaCurrent
 from cpfleet.exceptions import CpfleetError, CpfleetInputError
 from cpfleet.mission import Mission
 from cpfleet.plan.timed_plan import TimedPlan
@@ -99,7 +99,6 @@ from cpfleet.simulator.disturbances import (
     Disturbances,
     Fault,
     Perturbation,
-    SeaCurrent,
     parse_fault,
 )
 from cpfleet.simulator.events import EventKind

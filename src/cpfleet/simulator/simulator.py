@@ -25,7 +25,7 @@ import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-from cpfleet.currents import CurrentField
+from cpfleet.currents import CurrentField, SeaCurrent
 from cpfleet.exceptions import CpfleetError
 from cpfleet.loading import as_mission
 from cpfleet.mission import Mission
@@ -36,7 +36,6 @@ from cpfleet.simulator.disturbances import (
     Disturbances,
     Fault,
     Perturbation,
-    SeaCurrent,
     parse_fault,
 )
 from cpfleet.simulator.replanning import Planner, PlanRequest, default_planner
