@@ -160,6 +160,7 @@ import math
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
+from functools import partial
 
 import numpy as np
 from ortools.sat.python import cp_model
@@ -949,17 +950,11 @@ def _pool_bound(
         for v in vehicles
     ]
     tc_index = index[tc] if tc is not None else None
-    walk = walk_bound(
-        starts,
-        nodes,
-        tc_index,
-        runs,
-        first,
-        closure,
-        time_limit=time_limit,
-        seed=seed,
-        nonempty=nonempty,
+    # the pool's walks through its starts, groups and runs
+    walks_of = partial(
+        walk_bound, starts, nodes, tc_index, runs, first, closure, seed=seed, nonempty=nonempty
     )
+    walk = walks_of(time_limit=time_limit)
     if walk is None:
         return None
     proven = walk.optimal
@@ -1001,16 +996,8 @@ def _pool_bound(
         proven_length = walk.length
 
         def on_legs(refuel: RefuelTerms, budget: float, floor: Fraction) -> WalkBound | None:
-            return walk_bound(
-                starts,
-                nodes,
-                tc_index,
-                runs,
-                first,
-                closure,
+            return walks_of(
                 time_limit=budget,
-                seed=seed,
-                nonempty=nonempty,
                 at_least=proven_length,
                 # without runs removed, every run of a route has its TC node
                 extra_runs=max(0, min(most_sends, len(nodes) + k) - runs),
