@@ -81,7 +81,7 @@ Actions repeated only to drain the battery drain as much as they lower
 ``e_r``, so they cancel in the balance.  Hence
 
 .. math:: e_r \\ge \\max(\\mathit{rate}\\, d^*(w, k(w)),\\ F), \\qquad
-          F = \\max(0, \\min(\\rho, e_0) - m)
+          F = \\max(0, \\min(\\rho, e_0, \\mathit{after}) - m)
 
 and a refuel costs the battery its detour with the dock leg counted at least
 ``F / rate`` metres (:func:`refuel_detours`' ``dock_leg_floor``): ``rate
@@ -795,11 +795,12 @@ def refuel_floor(
 ) -> Fraction:
     """Energy every refuel of ``auvs`` doing ``groups`` starts with at least.
 
-    ``max(0, min(reserve, e_0) - m)`` (see "The battery at a refuel" in the
-    module docstring): ``m`` the most the steps at one waypoint drain with
-    actions that do not keep the navigation reserve (the visits of the
+    ``max(0, min(reserve, e_0, after) - m)`` (see "The battery at a refuel"
+    in the module docstring): ``m`` the most the steps at one waypoint drain
+    with actions that do not keep the navigation reserve (the visits of the
     groups there with their largest options, two sends at the TC), ``e_0``
-    the least initial energy of the AUVs.
+    and ``after`` the least initial energy and energy after a refuel of the
+    AUVs.
     """
     mission = instance.mission
     c = mission.constants
@@ -818,7 +819,10 @@ def refuel_floor(
     tc = instance.transmission_centre
     if tc is not None:
         at[tc] = at.get(tc, Fraction(0)) + 2 * to_fraction(c.send_energy)
-    start = min(to_fraction(mission.auv(a).energy) for a in auvs)
+    # the start, or a refuel (which leaves ``after``), may be the last check
+    start = min(
+        min(to_fraction(mission.auv(a).energy), instance.energy_after_refuel(a)) for a in auvs
+    )
     return max(Fraction(0), min(reserve, start) - max(at.values(), default=Fraction(0)))
 
 
