@@ -112,7 +112,6 @@ from cpfleet.mission import DISTANCE_DECIMALS, MAX_DISTANCE, GoalKind, Mission
 # imports this module (its current fields), so this one must not import it first.
 FloatArray = NDArray[np.float64]
 
-
 __all__ = [
     "CIRCLE_SAMPLES",
     "MIN_GROUND_SPEED",
@@ -441,9 +440,8 @@ def _read_json(text: str, source: str) -> tuple[list[tuple[float, float, float, 
 def as_current_field(current: object) -> CurrentField | None:
     """``current`` as a :class:`CurrentField`, or ``None`` for still water.
 
-    Accepts ``None``, a :class:`CurrentField`, a
-    :class:`SeaCurrent` or a pair ``(u, v)``
-    (a sequence or a numpy array).
+    Accepts ``None``, a :class:`CurrentField`, a :class:`SeaCurrent` or a
+    pair ``(u, v)`` (a sequence or a numpy array).
 
     Raises
     ------

@@ -165,7 +165,7 @@ from functools import partial
 import numpy as np
 from ortools.sat.python import cp_model
 
-from cpfleet.planning.instance import PlanningInstance
+from cpfleet.planning.instance import PlanningInstance, VisitOption
 from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.vocabulary import to_fraction
 
@@ -790,6 +790,28 @@ def _refuel_detour(
     return True, Fraction(max(0, math.floor(best * _CM) - 1), _CM)
 
 
+def _most_at_one_waypoint(
+    instance: PlanningInstance,
+    auvs: Collection[str],
+    groups: Collection[int],
+    drain: Callable[[VisitOption], Fraction],
+) -> Fraction:
+    """The most the steps at one waypoint drain: the groups there (each with its
+    largest ``drain`` over the AUVs' options), and two sends at the TC."""
+    at: dict[str, Fraction] = {}
+    for g in groups:
+        w = instance.groups[g].waypoint
+        most = max(
+            (drain(o) for a in auvs if (o := instance.option(a, g)) is not None),
+            default=Fraction(0),
+        )
+        at[w] = at.get(w, Fraction(0)) + most
+    tc = instance.transmission_centre
+    if tc is not None:
+        at[tc] = at.get(tc, Fraction(0)) + 2 * to_fraction(instance.mission.constants.send_energy)
+    return max(at.values(), default=Fraction(0))
+
+
 def refuel_floor(
     instance: PlanningInstance, auvs: Collection[str], groups: Collection[int]
 ) -> Fraction:
@@ -803,27 +825,21 @@ def refuel_floor(
     AUVs.
     """
     mission = instance.mission
-    c = mission.constants
-    reserve = to_fraction(c.navigation_reserve)
+    reserve = to_fraction(mission.constants.navigation_reserve)
     if reserve <= 0 or not auvs:
         return Fraction(0)
-    at: dict[str, Fraction] = {}
-    for g in groups:
-        loose = [
-            sum((x.energy for x in o.actions if x.min_energy < x.energy + reserve), Fraction(0))
-            for a in auvs
-            if (o := instance.option(a, g)) is not None
-        ]
-        w = instance.groups[g].waypoint
-        at[w] = at.get(w, Fraction(0)) + max(loose, default=Fraction(0))
-    tc = instance.transmission_centre
-    if tc is not None:
-        at[tc] = at.get(tc, Fraction(0)) + 2 * to_fraction(c.send_energy)
+
+    def loose(option: VisitOption) -> Fraction:
+        return sum(
+            (x.energy for x in option.actions if x.min_energy < x.energy + reserve), Fraction(0)
+        )
+
+    most = _most_at_one_waypoint(instance, auvs, groups, loose)
     # the start, or a refuel (which leaves ``after``), may be the last check
     start = min(
         min(to_fraction(mission.auv(a).energy), instance.energy_after_refuel(a)) for a in auvs
     )
-    return max(Fraction(0), min(reserve, start) - max(at.values(), default=Fraction(0)))
+    return max(Fraction(0), min(reserve, start) - most)
 
 
 def _floor_binds(terms: RefuelTerms, closure: np.ndarray) -> bool:
@@ -916,14 +932,7 @@ def _pool_bound(
             for o in [instance.option(v.name, g)]
         ) or (runs > 0 and tc != v.start)
         if navigates:
-            at: dict[str, Fraction] = {}
-            for g in pool.groups:
-                o = instance.option(v.name, g)
-                assert o is not None
-                at[o.waypoint] = at.get(o.waypoint, Fraction(0)) + o.energy_used
-            if tc is not None:
-                at[tc] = at.get(tc, Fraction(0)) + 2 * send_drain
-            most = max(at.values(), default=Fraction(0))
+            most = _most_at_one_waypoint(instance, pool.auvs, pool.groups, lambda o: o.energy_used)
             final = max(
                 Fraction(0),
                 min(to_fraction(c.navigation_reserve), instance.energy_after_refuel(v.name)) - most,
@@ -999,14 +1008,14 @@ def _pool_bound(
         # length as a floor: the walk's length holds their detours and own time
         proven_length = walk.length
 
-        def on_legs(refuel: RefuelTerms, budget: float, floor: Fraction) -> WalkBound | None:
+        def on_legs(refuel: RefuelTerms, budget: float, optimum: Fraction) -> WalkBound | None:
             return walks_of(
                 time_limit=budget,
                 at_least=proven_length,
                 # without runs removed, every run of a route has its TC node
                 extra_runs=max(0, min(most_sends, len(nodes) + k) - runs),
                 refuel=refuel,
-                objective_at_least=floor,
+                objective_at_least=optimum,
             )
 
         # first without the battery's floor at the refuels, whose model CP-SAT
@@ -1018,16 +1027,13 @@ def _pool_bound(
             spent = legs.deterministic_time
             rest = left - spent
             if legs.optimal and rest > 0.01 and _floor_binds(terms, closure):
-                kept = on_legs(terms, rest, legs.length)
-                if kept is not None:
-                    spent += kept.deterministic_time
-                    if kept.length > legs.length:
-                        legs = kept
-            walk = WalkBound(
-                walk.length,
-                walk.optimal,
-                walk.deterministic_time + spent,
-                legs.refuels,
+                floored = on_legs(terms, rest, legs.length)
+                if floored is not None:
+                    spent += floored.deterministic_time
+                    if floored.length > legs.length:
+                        legs = floored
+            walk = replace(
+                walk, deterministic_time=walk.deterministic_time + spent, refuels=legs.refuels
             )
             total = max(total, sigma * legs.length + actions + sends * instance.send_duration())
     # exported durations are rounded to the ms: one ms per action the routes may hold
