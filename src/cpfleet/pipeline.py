@@ -42,10 +42,11 @@ The makespan and distance of the result are those of the exported plan.  The
 lower bound is valid for every plan in which each AUV only does groups it is
 allowed (in ``ga`` mode: its allocation) and every refuel follows a visit, a
 send, the start or one pure navigation: the largest of the routing
-relaxation's bound, :func:`simple_lower_bound` and, when pure navigations
-cannot help (:func:`~cpfleet.planning.diagnosis.navigation_gain` is ``None``;
-CP-SAT's model has none), CP-SAT's bound.  CP-SAT's optimality and
-infeasibility proofs count under the same condition only.
+relaxation's bound, :func:`simple_lower_bound` and, when neither pure
+navigations nor fills can help (:func:`~cpfleet.planning.diagnosis.navigation_gain`
+and :func:`~cpfleet.planning.diagnosis.fill_gain` are ``None``; CP-SAT's
+model has neither), CP-SAT's bound.  CP-SAT's optimality and infeasibility
+proofs count under the same condition only.
 """
 
 from __future__ import annotations
@@ -75,7 +76,7 @@ from cpfleet.pddl.task import Problem
 from cpfleet.plan.exact import ExactDurationError, exact_durations
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning.allocation import Allocation, allocate
-from cpfleet.planning.diagnosis import diagnose, navigation_gain
+from cpfleet.planning.diagnosis import diagnose, fill_gain, navigation_gain
 from cpfleet.planning.export import Export, ScheduleError, export_schedule
 from cpfleet.planning.heuristic import HeuristicError, construct_schedule, hint_schedule
 from cpfleet.planning.improve import ImproveParameters, improve_schedule
@@ -1026,7 +1027,7 @@ def solve(
     cp_bound = Fraction(0)
     # CP-SAT's route model has no pure navigations: its optimum, bound and
     # infeasibility hold under the domain only when they cannot help
-    beyond_cp = navigation_gain(instance)
+    beyond_cp = navigation_gain(instance) or fill_gain(instance)
     # Export and check of the final plan follow CP-SAT; keep time for them so
     # the whole solve stays within ``time_limit`` (less once the check's
     # problem is parsed).
@@ -1108,7 +1109,8 @@ def solve(
                 reasons.insert(
                     0,
                     "no plan in cpfleet's route model, infeasibility not proven: pure "
-                    f"navigations, which CP-SAT's model has not, may give one ({beyond_cp})",
+                    "navigations or fills, which CP-SAT's model has not, may give one "
+                    f"({beyond_cp})",
                 )
             if mode == "ga":
                 left = budget.limit_left()
@@ -1174,8 +1176,8 @@ def solve(
             status = Status.OPTIMAL
         elif makespan > bound:
             reasons.append(
-                "CP-SAT proved the plan optimal among plans without pure navigations; not "
-                f"proven under the domain, where they may help ({beyond_cp})"
+                "CP-SAT proved the plan optimal among plans without pure navigations and "
+                f"fills; not proven under the domain, where they may help ({beyond_cp})"
             )
     if makespan <= bound:
         status = Status.OPTIMAL

@@ -391,6 +391,9 @@ class Result:
         elif step.kind is StepKind.TRANSMIT:
             record["send_image"] = step.send_image
             record["send_sample"] = step.send_sample
+        elif step.kind is StepKind.FILL:
+            record["fill_image"] = step.fill_image
+            record["fill_sample"] = step.fill_sample
         record["start"] = float(step.start) if step.start is not None else None
         return record
 
@@ -699,4 +702,11 @@ def _step(record: Mapping[str, Any]) -> Step:
         )
     if kind is StepKind.NAVIGATE:
         return Step.navigate(str(record["waypoint"]), start)
+    if kind is StepKind.FILL:
+        return Step.fill(
+            str(record["waypoint"]),
+            image=int(record.get("fill_image", 0)),
+            sample=int(record.get("fill_sample", 0)),
+            start=start,
+        )
     return Step.refuel(str(record["waypoint"]), start)

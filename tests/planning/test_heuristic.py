@@ -38,10 +38,25 @@ def test_full_store_is_sent_before_more_images(validate_binary: Path) -> None:
 
 
 def test_data_goal_moves_groups_to_one_sender() -> None:
-    # five image units split 3/2: nobody fills a store of 5, so groups must move
+    # five image units split 3/2: nobody fills a store of 5 by its visits, so
+    # groups move (before any store is topped up with extra takes)
     m = line_mission(auvs=2)
     inst = compile_instance(m)
     res = construct_schedule(inst, {"rexrov1": [0, 1, 2], "rexrov2": [3, 4]})
+    assert res.moved
+    assert res.schedule.count(StepKind.TRANSMIT) == 1
+    assert res.schedule.count(StepKind.FILL) == 0
+    assert_valid_cpfleet(m, schedule_to_plan(inst, res.schedule), val=False)
+
+
+def test_data_goal_moves_groups_to_a_sender_that_cannot_take_data() -> None:
+    # only rexrov2 may act at the TC, and it may act at no goal's waypoint:
+    # groups move to it so that it can fill a store
+    m = line_mission(auvs=2)
+    names = frozenset(m.waypoint_names)
+    m = m.replace(can_act={"rexrov1": names - {"wp20"}, "rexrov2": names})
+    inst = compile_instance(m)
+    res = construct_schedule(inst, {"rexrov1": [0, 1, 2, 3, 4], "rexrov2": []})
     assert res.moved
     assert res.schedule.count(StepKind.TRANSMIT) == 1
     assert_valid_cpfleet(m, schedule_to_plan(inst, res.schedule), val=False)

@@ -22,8 +22,9 @@
    (visit durations + a nearest-neighbour tour + refuel stops from the energy
    used) to another capable AUV while that lowers the largest workload.
 6. **A store to send**: a data goal needs a send, and a send an exactly full
-   store.  When no AUV that may act at the transmission centre can fill its
-   image or sample store with the groups it was given, the fewest groups
+   store (filled by the visits or topped up by extra takes).  When no AUV
+   that may act at the transmission centre can fill its image or sample
+   store with the groups it was given, the fewest groups
    (nearest first) that let one do so move to it from the other AUVs.
    Without this step an allocation could be infeasible for the data goal
    alone, which ``ga`` mode would then report as "no plan within the
@@ -295,6 +296,11 @@ def _feed_idle(instance: PlanningInstance, result: dict[str, list[int]], seed: i
             return
 
 
+def _spread(instance: PlanningInstance, g: int, centre: NDArray[np.float64]) -> float:
+    """Distance from ``centre`` to group ``g``'s waypoint."""
+    return float(np.hypot(*(np.array(_xy(instance, instance.groups[g].waypoint)) - centre)))
+
+
 def _store_sums(level: int, units: list[int], capacity: int) -> set[int]:
     """Store levels reachable from ``level`` by adding some of ``units`` (at most ``capacity``)."""
     sums = {level}
@@ -308,7 +314,11 @@ def _fill_a_store(instance: PlanningInstance, result: dict[str, list[int]]) -> N
     """Step 6: move the fewest groups that let some sender fill a store exactly.
 
     A store of capacity ``C`` at level ``l_0`` is full after the visits of a
-    subset of the AUV's groups whose units sum to ``C - l_0``.  Nothing moves
+    subset of the AUV's groups whose units sum to ``C - l_0``.  When no move
+    does that, a sender may still top a store up with extra takes where its
+    groups are
+    (:meth:`~cpfleet.planning.instance.PlanningInstance.fills_a_store`): then
+    nothing moves, or the nearest group where it could moves to it.  Nothing moves
     when some AUV able to send can already do so, or when none can even with
     every group it may perform (the diagnosis reports that).
     """
@@ -371,6 +381,25 @@ def _fill_a_store(instance: PlanningInstance, result: dict[str, list[int]]) -> N
             key = (len(moved), spread, auv, moved)
             if best is None or key < best:
                 best = key
+    if best is None:
+        # no move fills a store by visits alone: a sender that can top one up
+        # with extra takes where its groups are needs nothing, else the
+        # nearest group where one can
+        if any(instance.fills_a_store(auv, result[auv]) for auv in senders):
+            return
+        for auv in senders:
+            centre = _centre(instance, auv, result[auv])
+            for g in sorted(
+                (g for other, gs in result.items() if other != auv for g in gs),
+                key=lambda g: (_spread(instance, g, centre), g),
+            ):
+                if instance.option(auv, g) is not None and instance.can_fill(
+                    auv, instance.groups[g].waypoint
+                ):
+                    key = (1, _spread(instance, g, centre), auv, (g,))
+                    if best is None or key < best:
+                        best = key
+                    break
     if best is None:
         return
     _, _, auv, moved = best

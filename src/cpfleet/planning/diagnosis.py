@@ -30,7 +30,8 @@ transmissions), so a solver need not run.
   consumption rate can be such a state);
 * a data goal without a transmission centre the AUVs may act at, or with no
   AUV able to fill a store exactly (a send needs a full store), counting the
-  data every goal it can perform would add;
+  data every goal it can perform would add and the extra takes it can make
+  where those goals are (definite only when it can take data nowhere);
 * no ASV (or no dock) while the fleet's energy cannot cover the least energy
   the goals need: ``sum_a e0_a < sum_g min_a energy_used(g) + sum_w min_{a,u} d(u, w) rate_a``
   (every goal waypoint no AUV starts at is entered by a navigation).
@@ -64,6 +65,7 @@ __all__ = [
     "burn_refuel",
     "can_move",
     "diagnose",
+    "fill_gain",
     "navigation_gain",
     "reachable_waypoints",
     "shortcut",
@@ -418,6 +420,41 @@ def navigation_gain(instance: PlanningInstance) -> str | None:
     return reason
 
 
+def fill_gain(instance: PlanningInstance) -> str | None:
+    """Why a plan that tops a store up with extra takes (a fill) may beat every plan without.
+
+    CP-SAT's route model sends a store only when the visits have filled it,
+    so its optimum, bound and infeasibility proofs hold under the domain only
+    when fills cannot help: no AUV that may act at the TC can take images or
+    samples anywhere it may act, or the mission has no data goal and no store
+    of an AUV can fill even with every visit it may make (no send is ever
+    needed, and a send only adds time).
+
+    Returns ``None`` when fills cannot help, otherwise a sentence naming an
+    AUV and a waypoint where one may fill.
+    """
+    mission = instance.mission
+    senders = [a.name for a in instance.auvs if instance.can_transmit(a.name)]
+    if not instance.needs_transmission:
+        forced = []
+        for a in senders:
+            v = mission.auv(a)
+            options = [o for g in instance.groups if (o := instance.option(a, g.index)) is not None]
+            images = v.initial_image_data + sum(o.image_units for o in options)
+            samples = v.initial_sample_data + sum(o.sample_units for o in options)
+            if images > v.image_capacity or samples > v.sample_capacity:
+                forced.append(a)
+        senders = forced
+    for a in senders:
+        for ob in mission.observation_points:
+            if instance.can_fill(a, ob.waypoint):
+                return (
+                    f"{a} may top a store up with extra takes at {ob.waypoint} and send it "
+                    "before the visits fill it"
+                )
+    return None
+
+
 def can_move(instance: PlanningInstance, auv: str) -> bool:
     """Whether ``auv`` can start some navigation from its start with its initial energy.
 
@@ -727,30 +764,24 @@ def _data_findings(instance: PlanningInstance) -> list[Finding]:
         ]
     senders = [a for a in senders if a not in stuck]
     for auv in senders:
-        v = mission.auv(auv)
-        for cap, start, attr in (
-            (v.image_capacity, v.initial_image_data, "image_units"),
-            (v.sample_capacity, v.initial_sample_data, "sample_units"),
-        ):
-            reachable = {start}
-            for g in instance.groups:
-                o = instance.option(auv, g.index)
-                units = getattr(o, attr) if o is not None else 0
-                if units:
-                    reachable |= {r + units for r in reachable if r + units <= cap}
-            if cap in reachable:
-                return []
+        if instance.fills_a_store(auv, [g.index for g in instance.groups]):
+            return []
+    # a take elsewhere could still fill a store (cpfleet's routes fill only where they visit)
+    elsewhere = any(
+        instance.can_fill(a, ob.waypoint) for a in senders for ob in mission.observation_points
+    )
     return [
         Finding(
             "data",
             "the data goal needs a send, a send needs an exactly full store, and no AUV able to "
-            "act at the TC can fill its image or sample store with the goals it can perform "
-            "(capacities "
+            "act at the TC can fill its image or sample store with the goals it can perform, "
+            "nor take images or samples where they are (capacities "
             + ", ".join(
                 f"{a}: {mission.auv(a).image_capacity} images/{mission.auv(a).sample_capacity} "
                 "samples"
                 for a in senders
             )
             + ")",
+            definite=not elsewhere,
         )
     ]

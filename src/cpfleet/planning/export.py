@@ -188,6 +188,9 @@ def _expand(instance: PlanningInstance, auv: str, route: tuple[Step, ...]) -> li
         elif step.kind is StepKind.TRANSMIT:
             for a in instance.send_actions(auv, step.send_image, step.send_sample):
                 items.append(_Item(a.name, a.args, a.duration, index, resource=_TC))
+        elif step.kind is StepKind.FILL:
+            actions = instance.fill_actions(auv, step.waypoint, step.fill_image, step.fill_sample)
+            items.extend(_Item(a.name, a.args, a.duration, index) for a in actions)
     return items
 
 
@@ -198,7 +201,7 @@ def _planned_orders(
     refuels: list[tuple[Fraction, str, int]] = []
     sends: list[tuple[Fraction, str, int]] = []
     for auv, i, step in schedule.steps():
-        if step.kind in (StepKind.GOAL, StepKind.NAVIGATE):
+        if step.kind in (StepKind.GOAL, StepKind.NAVIGATE, StepKind.FILL):
             continue
         if step.start is None:
             return None

@@ -11,14 +11,20 @@ For every AUV and its assigned visit groups the heuristic
 2. **inserts stations** into the order by dynamic programming over the gaps
    between visits.  In each gap the AUV may transmit (``T``), refuel (``R``),
    or both in either order.  The state after visit ``k`` is the energy left,
-   the elapsed time and which full stores were sent.  The rules are the
+   the elapsed time, the two store levels and whether anything was sent.  The rules are the
    domain's: a refuel only from a waypoint with a dock, with
    ``d * rate + m <= e <= threshold * capacity - m`` (so the route must burn
    energy down before refuelling), a navigation needs
    ``d * rate + reserve + m``, a visit its ``energy_required + m``; a store
    must be sent exactly when full and before more data of its kind are taken.
-   The store levels along a fixed order are forced (a send empties a full
-   store), so only the send positions are choices.  When no route fits the
+   Without fills the store levels along a fixed order are forced (a send
+   empties a full store), so only the send positions are choices; a *fill*
+   (extra takes at the waypoint just visited, :data:`_FILL_MOST` units at
+   most per store, or any number when the route would otherwise never send)
+   tops a store up so that it can be sent there and then, so the state also
+   holds both store levels.  Fills come in only for the send the data goal
+   needs when no AUV's visits can give it (and in every programme of the
+   improvement stage's odd chains).  When no route fits the
    order, a state too full to refuel where it is may refuel after one *pure
    navigation* that burns the surplus (to any waypoint ``w`` with ``d(p, w) *
    rate + reserve <= e`` and ``e - d(p, w) * rate`` in ``w``'s refuel window;
@@ -26,7 +32,8 @@ For every AUV and its assigned visit groups the heuristic
    want of a visit to burn on;
 3. makes sure some AUV **transmits** when the mission has a data goal: the
    AUV whose route grows least sends a full store once (groups are moved to
-   an AUV first when no AUV would fill a store);
+   an AUV first when no AUV would fill a store, and only when that fails a
+   store is topped up with extra takes);
 4. **times** the routes with the exporter's dispatch (the ASV and the channel
    serve whoever can start first), so the planned start times include the
    waits for the ASV and the channel.
@@ -192,6 +199,7 @@ class _Vehicle:
         self._visit: dict[int, tuple[float, float, float]] = {}
         self._burns: dict[str, tuple[_Burn, ...]] = {}
         self._parts: dict[str, tuple[float, float]] = {}
+        self._fill: dict[tuple[str, int, int], tuple[Step, float, float, float] | None] = {}
 
     def leg(self, a: str, b: str) -> tuple[float, float] | None:
         """``(time, energy)`` of navigating ``a -> b``, ``None`` when impossible."""
@@ -279,6 +287,33 @@ class _Vehicle:
         self._burns[p] = value
         return value
 
+    def fill(self, pos: str, image: int, sample: int) -> tuple[Step, float, float, float] | None:
+        """``(step, energy required, energy used, time)`` of a fill at ``pos`` that adds
+        exactly ``image`` and ``sample`` units, ``None`` when no fill does."""
+        key = (pos, image, sample)
+        try:
+            return self._fill[key]
+        except KeyError:
+            pass
+        inst = self.instance
+        takes: list[int] = []
+        for units, is_image in ((image, True), (sample, False)):
+            unit = inst.fill_unit(self.name, pos, is_image) if units else None
+            if units and (unit is None or units % unit[1]):
+                self._fill[key] = None
+                return None
+            takes.append(units // unit[1] if unit is not None else 0)
+        actions = inst.fill_actions(self.name, pos, takes[0], takes[1])
+        required, used = inst.fill_energy(self.name, pos, takes[0], takes[1])
+        value = (
+            Step.fill(pos, image=takes[0], sample=takes[1]),
+            float(required),
+            float(used),
+            float(sum(a.duration for a in actions)) + _SEP * len(actions),
+        )
+        self._fill[key] = value
+        return value
+
     def visit(self, option: VisitOption) -> tuple[float, float, float]:
         """``(energy required, energy used, time)`` of a visit, in floating point."""
         key = option.group.index
@@ -308,7 +343,9 @@ class _Search:
         self.exhausted = False
         self.programmes = 0
         self._vehicles: dict[str, _Vehicle] = {}
-        self._routes: dict[tuple[str, frozenset[int], bool, tuple[int, ...]], _Route | None] = {}
+        self._routes: dict[
+            tuple[str, frozenset[int], bool, tuple[int, ...], bool], _Route | None
+        ] = {}
 
     def vehicle(self, auv: str) -> _Vehicle:
         v = self._vehicles.get(auv)
@@ -635,48 +672,30 @@ def _unwind(trail: _Trail | None) -> tuple[Step, ...]:
 class _State:
     energy: float
     time: float
-    sent_image: bool
-    sent_sample: bool
+    image: int  # the store levels
+    sample: int
     sent_any: bool
     trail: _Trail | None
 
 
-def _windows(
-    vehicle: _Vehicle, order: Sequence[VisitOption]
-) -> tuple[list[bool], list[bool], list[bool], list[bool]] | int:
-    """Per gap ``k = 0..n``: whether each store is full, and whether a send there is due.
-
-    ``full_x[k]`` says the store of kind ``x`` is full after visit ``k``;
-    ``due_x[k]`` that visit ``k + 1`` adds data of that kind (so a full store
-    must have been sent by then).  When the order overflows a store that is
-    not exactly full, the (0-based) position of the overflowing visit instead.
-    """
-    n = len(order)
-    full_i = [False] * (n + 1)
-    full_s = [False] * (n + 1)
-    due_i = [False] * (n + 1)
-    due_s = [False] * (n + 1)
+def _overflow(vehicle: _Vehicle, order: Sequence[VisitOption]) -> int | None:
+    """The (0-based) position of the first visit of ``order`` that overflows a store
+    not exactly full, each full store sent just before it (no fills); ``None`` if none."""
     li, ls = vehicle.image0, vehicle.sample0
-    full_i[0] = li == vehicle.image_cap
-    full_s[0] = ls == vehicle.sample_cap
-    for k, o in enumerate(order, start=1):
+    for k, o in enumerate(order):
         if o.image_units:
-            due_i[k - 1] = True
             if li + o.image_units > vehicle.image_cap:
                 if li != vehicle.image_cap:
-                    return k - 1
+                    return k
                 li = 0
             li += o.image_units
         if o.sample_units:
-            due_s[k - 1] = True
             if ls + o.sample_units > vehicle.sample_cap:
                 if ls != vehicle.sample_cap:
-                    return k - 1
+                    return k
                 ls = 0
             ls += o.sample_units
-        full_i[k] = li == vehicle.image_cap
-        full_s[k] = ls == vehicle.sample_cap
-    return full_i, full_s, due_i, due_s
+    return None
 
 
 def _thin(front: list[_State]) -> list[_State]:
@@ -774,10 +793,20 @@ def _insert_stations(
     vehicle: _Vehicle,
     order: Sequence[VisitOption],
     must_send: bool,
+    fills: bool = False,
 ) -> tuple[tuple[Step, ...], float] | None:
     """Best route (steps, estimated duration) for ``order``, or ``None`` when none fits."""
-    return _station_programme(instance, vehicle, order, must_send).route
+    return _station_programme(instance, vehicle, order, must_send, fills=fills).route
 
+
+#: Most units a fill adds to one store (unless the route would otherwise never
+#: send): every unit filled brings the next send of that store forward.
+_FILL_MOST = 2
+#: Work units one filled state counts (it is sent, refuelled and carried on
+#: like a state of the layer): measured on problem_3 with one AUV (30 s, no
+#: ceiling, fills in every programme), 1 unit took the solve from 18.5 s
+#: without fills to 35.7 s, 3 units to 22.8 s.
+_FILL_WORK = 3
 
 #: Targets of pure navigations the programme scans per unit of its work (one
 #: unit: one state expanded); measured on a 2-core machine, a scan takes
@@ -794,6 +823,7 @@ def _station_programme(
     fallback: bool = True,
     asv: AsvTimetable | None = None,
     wide_resume: Mapping[int, tuple[int, list[list[_State]], int]] | None = None,
+    fills: bool = False,
 ) -> _Outcome:
     """The dynamic programme of :func:`_insert_stations`, with its failure point.
 
@@ -811,15 +841,20 @@ def _station_programme(
     ``resume`` does the first, so resuming never changes a result.  With
     ``asv``, each refuel also waits for the ASV as the timetable has it (the
     layers then hold for that timetable only).
+
+    With ``fills`` every try may top a store up before a send (see the module
+    docstring).
     """
-    outcome = _programme(instance, vehicle, order, must_send, resume, burns=0, asv=asv)
+    outcome = _programme(instance, vehicle, order, must_send, resume, burns=0, asv=asv, fills=fills)
     if outcome.route is not None or not fallback:
         return outcome
     work = outcome.work
     wide: dict[int, tuple[list[list[_State]], int]] = {}
     for burns in (1, 2):
         again = wide_resume.get(burns) if wide_resume is not None else None
-        wider = _programme(instance, vehicle, order, must_send, again, burns=burns, asv=asv)
+        wider = _programme(
+            instance, vehicle, order, must_send, again, burns=burns, asv=asv, fills=fills
+        )
         work += wider.work
         wide[burns] = (wider.layers, wider.free)
         if wider.route is not None:
@@ -836,15 +871,23 @@ def _programme(
     *,
     burns: int,
     asv: AsvTimetable | None = None,
+    fills: bool = False,
 ) -> _Outcome:
     """One run of :func:`_station_programme`'s dynamic programme (``burns``: 0 no
     pure navigations, 1 for states that cannot go on, 2 for every state;
-    ``asv``: the other AUVs' bookings of the ASV, which refuels wait for)."""
-    windows = _windows(vehicle, order)
-    if isinstance(windows, int):
-        return _Outcome(None, windows, [])
-    full_i, full_s, due_i, due_s = windows
+    ``asv``: the other AUVs' bookings of the ASV, which refuels wait for;
+    ``fills``: whether a store may be topped up before a send)."""
     n = len(order)
+    positions = [vehicle.start] + [o.waypoint for o in order]
+    fillable = [
+        fills and vehicle.tc is not None and instance.can_fill(vehicle.name, p) for p in positions
+    ]
+    overflow = _overflow(vehicle, order)
+    if overflow is not None and not any(fillable[: overflow + 1]):
+        return _Outcome(None, overflow, [])  # a store overflows before any fill could help
+    due_i = [o.image_units > 0 for o in order] + [False]
+    due_s = [o.sample_units > 0 for o in order] + [False]
+    cap_i, cap_s = vehicle.image_cap, vehicle.sample_cap
     m = _FLOAT_MARGIN
     top = vehicle.refuel_top - m  # the dominance split (refuels that sail first reach above)
     tc = vehicle.tc
@@ -902,12 +945,27 @@ def _programme(
             _State(
                 e2,
                 st.time + dt,
-                st.sent_image or ci,
-                st.sent_sample or cs,
+                0 if ci else st.image,
+                0 if cs else st.sample,
                 True,
                 _Trail(st.trail, Step.transmit(tc, image=ci, sample=cs)),
             ),
             tc,
+        )
+
+    def with_fill(st: _State, pos: str, fi: int, fs: int) -> _State | None:
+        """``st`` after a fill at ``pos`` of ``fi`` image and ``fs`` sample units."""
+        out = vehicle.fill(pos, fi, fs)
+        if out is None or st.energy < out[1] + m:
+            return None
+        step, _, used, dt = out
+        return _State(
+            st.energy - used,
+            st.time + dt,
+            st.image + fi,
+            st.sample + fs,
+            st.sent_any,
+            _Trail(st.trail, step),
         )
 
     def with_refuel(st: _State, pos: str, burn: bool) -> list[tuple[_State, str]]:
@@ -922,8 +980,8 @@ def _programme(
                     _State(
                         e2,
                         st.time + dt + asv_wait(pos, st.time, dock),
-                        st.sent_image,
-                        st.sent_sample,
+                        st.image,
+                        st.sample,
                         st.sent_any,
                         _Trail(st.trail, Step.refuel(dock)),
                     ),
@@ -951,8 +1009,8 @@ def _programme(
             state = _State(
                 vehicle.after_refuel,
                 st.time + b.time + wait,
-                st.sent_image,
-                st.sent_sample,
+                st.image,
+                st.sample,
                 st.sent_any,
                 trail,
             )
@@ -960,7 +1018,9 @@ def _programme(
         return found
 
     first = 0
-    layers: list[list[_State]] = [[_State(vehicle.energy0, 0.0, False, False, False, None)]]
+    layers: list[list[_State]] = [
+        [_State(vehicle.energy0, 0.0, vehicle.image0, vehicle.sample0, False, None)]
+    ]
     if resume is not None:
         first = resume[0]
         layers = resume[1][: first + 1]
@@ -968,7 +1028,6 @@ def _programme(
     gap = [first]  # the gap being expanded
     # the first gap with a refuel option: this run's, or the resumed layers'
     refuelled = [n if resume is None or first <= resume[2] else resume[2]]
-    positions = [vehicle.start] + [o.waypoint for o in order]
     inspected_before = [False] * (n + 1)
     entered: set[str] = set()
     for k in range(1, n + 1):
@@ -995,22 +1054,33 @@ def _programme(
         expanded: list[tuple[_State, str]] = []
         work += len(layer)
         for s in layer:
-            # gap actions
+            # gap actions: sends of full stores, and of stores a fill tops up here
             options: list[tuple[_State, str]] = [(s, here)]
-            open_i = full_i[k] and not s.sent_image
-            open_s = full_s[k] and not s.sent_sample
             combos: list[tuple[bool, bool]] = []
-            if tc is not None and (open_i or open_s):
+            filled: list[tuple[bool, bool, _State]] = []
+            if tc is not None:
                 useful_any = must_send and not s.sent_any
                 for ci, cs in ((True, False), (False, True), (True, True)):
-                    if (ci and not open_i) or (cs and not open_s):
+                    fi = cap_i - s.image if ci else 0
+                    fs = cap_s - s.sample if cs else 0
+                    if not (fi or fs):
+                        if (ci and due_i[k]) or (cs and due_s[k]) or useful_any:
+                            combos.append((ci, cs))
                         continue
-                    if not ((ci and due_i[k]) or (cs and due_s[k]) or useful_any):
+                    # a fill tops one store up by a little where the other,
+                    # full, is sent as due (or any store, when a send is missing)
+                    riding = ci and cs and ((not fi and due_i[k]) or (not fs and due_s[k]))
+                    if not fillable[k] or (
+                        not useful_any and (not riding or fi > _FILL_MOST or fs > _FILL_MOST)
+                    ):
                         continue
-                    combos.append((ci, cs))
+                    topped = with_fill(s, here, fi, fs)
+                    if topped is not None:
+                        filled.append((ci, cs, topped))
 
-            for ci, cs in combos:
-                sent = with_send(s, here, ci, cs)
+            work += _FILL_WORK * len(filled)
+            for ci, cs, base in [(ci, cs, s) for ci, cs in combos] + filled:
+                sent = with_send(base, here, ci, cs)
                 if sent is not None:
                     options.append(sent)
                     if k < n:
@@ -1024,6 +1094,11 @@ def _programme(
                         sent = with_send(r[0], r[1], ci, cs)
                         if sent is not None:
                             options.append(sent)
+            for ci, cs, base in filled:  # fill, refuel, then send
+                for r in with_refuel(base, here, stuck(base.energy, here, k)):
+                    sent = with_send(r[0], r[1], ci, cs)
+                    if sent is not None:
+                        options.append(sent)
             expanded.extend(options)
 
         if k == n:
@@ -1038,14 +1113,11 @@ def _programme(
         required, used, duration = vehicle.visit(nxt)
         explores_fresh = nxt.must_navigate_in and not inspected_before[k + 1]
         goal_step = Step.goal(nxt.group.index, target)
-        block_i = full_i[k] and due_i[k]
-        block_s = full_s[k] and due_s[k]
+        u_i, u_s = nxt.image_units, nxt.sample_units
         new_states: list[_State] = []
         for st, pos in expanded:
             # stores: a full store must be sent before more data of its kind
-            if block_i and not st.sent_image:
-                continue
-            if block_s and not st.sent_sample:
+            if st.image + u_i > cap_i or st.sample + u_s > cap_s:
                 continue
             e, t = st.energy, st.time
             if pos != target:
@@ -1060,16 +1132,22 @@ def _programme(
                 continue
             e -= used
             t += duration
-            # data of a kind end the store's full window (a new one may start)
-            si = st.sent_image and not nxt.image_units
-            ss = st.sent_sample and not nxt.sample_units
-            new_states.append(_State(e, t, si, ss, st.sent_any, _Trail(st.trail, goal_step)))
+            new_states.append(
+                _State(
+                    e,
+                    t,
+                    st.image + u_i,
+                    st.sample + u_s,
+                    st.sent_any,
+                    _Trail(st.trail, goal_step),
+                )
+            )
         if not new_states:
             return _Outcome(None, k, layers, spent(), refuelled[0])
-        by_flags: dict[tuple[bool, bool, bool], list[_State]] = {}
+        by_levels: dict[tuple[int, int, bool], list[_State]] = {}
         for st in new_states:
-            by_flags.setdefault((st.sent_image, st.sent_sample, st.sent_any), []).append(st)
-        layer = [st for group in by_flags.values() for st in _prune(group, top)]
+            by_levels.setdefault((st.image, st.sample, st.sent_any), []).append(st)
+        layer = [st for group in by_levels.values() for st in _prune(group, top)]
         layers.append(layer)
     raise AssertionError("unreachable")
 
@@ -1156,13 +1234,16 @@ def _plan_route(
     groups: Collection[int],
     must_send: bool,
     preferred: Sequence[int] = (),
+    fills: bool = False,
 ) -> _Route | None:
     """Best exact-feasible route of ``auv`` over ``groups`` (``None`` when none is found).
 
     Results are cached per search.  Once the budget is spent the first
-    feasible candidate order is taken.
+    feasible candidate order is taken.  With ``fills``, when no candidate
+    order has a route (repairs included), the orders are tried again with
+    fills, and the first route found is taken.
     """
-    key = (auv, frozenset(groups), must_send, tuple(preferred))
+    key = (auv, frozenset(groups), must_send, tuple(preferred), fills)
     if key in search._routes:
         return search._routes[key]
     instance = search.instance
@@ -1188,6 +1269,14 @@ def _plan_route(
                 repaired = _reorder(search, auv, order, must_send)
                 if repaired is not None:
                     best = _Route(*repaired)
+                    break
+        if best is None and fills:
+            # the stores may be what no route fits: fills, in the same orders
+            for order in orders:
+                found = _insert_stations(instance, vehicle, order, must_send, fills=True)
+                search.programmes += 1
+                if found is not None and evaluate_route(instance, auv, found[0]).feasible:
+                    best = _Route(*found)
                     break
     search._routes[key] = best
     return best
@@ -1362,7 +1451,12 @@ def _add_transmission(
     moved: list[int],
     preferred: Mapping[str, Sequence[int]],
 ) -> None:
-    """Make one AUV send a full store (the data goal), as cheaply as possible."""
+    """Make one AUV send a full store (the data goal), as cheaply as possible.
+
+    First an AUV whose visits fill a store exactly, then groups moved to
+    the AUV able to collect the most, and last a store topped up with extra
+    takes (a fill) where an AUV's visits are.
+    """
     instance = search.instance
     best: tuple[float, str, _Route] | None = None
     longest = max((r.estimate for r in routes.values()), default=0.0)
@@ -1420,9 +1514,23 @@ def _add_transmission(
             routes.update(new_routes)
             routes[auv] = trial
             return
+    # last, a store topped up with extra takes where the AUV's visits are
+    for auv in sorted(routes):
+        if not (instance.can_transmit(auv) and instance.fills_a_store(auv, work[auv])):
+            continue
+        trial = _plan_route(search, auv, work[auv], True, preferred[auv], fills=True)
+        if trial is None:
+            continue
+        score = max(longest, trial.estimate)
+        if best is None or (score, trial.estimate) < (best[0], best[2].estimate):
+            best = (score, auv, trial)
+    if best is not None:
+        routes[best[1]] = best[2]
+        return
     raise HeuristicError(
-        "the data goal needs a transmission, but no AUV can fill a store exactly and reach "
-        "the transmission centre with the visits available"
+        "the data goal needs a transmission, but no AUV can fill a store exactly (by its "
+        "visits or with extra takes where they are) and reach the transmission centre with "
+        "the visits available"
     )
 
 
@@ -1499,6 +1607,8 @@ def hint_schedule(instance: PlanningInstance, hint: TimedPlan | Schedule) -> Sch
                     )
                 elif step.kind is StepKind.NAVIGATE:
                     routes[target].append(Step.navigate(step.waypoint))
+                elif step.kind is StepKind.FILL:
+                    routes[target].append(replace(step, start=None))
                 else:
                     routes[target].append(Step.refuel(step.waypoint))
         return Schedule({a: tuple(r) for a, r in routes.items()})
@@ -1642,12 +1752,17 @@ class RoutePlanner:
         pure navigation open to every state too full to refuel (see
         :func:`_station_programme`; the first try has them only where a
         state cannot go on).
+    fills
+        Whether the programme may top a store up before a send.
     """
 
-    def __init__(self, instance: PlanningInstance, auv: str, *, fallback: bool = True) -> None:
+    def __init__(
+        self, instance: PlanningInstance, auv: str, *, fallback: bool = True, fills: bool = False
+    ) -> None:
         self.instance = instance
         self.auv = auv
         self.fallback = fallback
+        self.fills = fills
         self._vehicle = _Vehicle(instance, auv)
 
     @property
@@ -1728,6 +1843,7 @@ class RoutePlanner:
             self.fallback if fallback is None else fallback,
             asv,
             wide_restart,
+            self.fills,
         )
         steps, estimate = outcome.route if outcome.route is not None else (None, float("inf"))
         return StationPlan(

@@ -164,7 +164,15 @@ interpreter running :mod:`cpfleet.planning.chain_process` (not a
 again and a script needs no ``if __name__ == "__main__":`` guard).  Each has
 the full budget and its own seed (chain 0 uses ``seed`` itself, so it is the
 ``workers=1`` run; chain ``i`` a seed derived from ``(seed, i)`` by
-:class:`numpy.random.SeedSequence`).  The best chain wins, ties going to the
+:class:`numpy.random.SeedSequence`).  The chains are a portfolio: the odd
+ones plan every route with fills (``ImproveParameters.fills``: a store
+topped up with extra takes and sent along with a full one), the even ones
+only where the start needs them, as ``workers=1`` does.  Fills let sends fall
+where the route passes the TC, but the programme with them is slower per
+visit order; measured on the paper's cells (30 s, 2 workers), fills in every
+chain gave one-AUV plans up to 5.6 % shorter but several multi-AUV plans up
+to 7 % longer, where fills in chain 1 only leave chain 0's plan as the
+floor.  The best chain wins, ties going to the
 lowest chain index, so the result depends only on the schedule, seed, budget
 and ``workers``.  A process starts by importing cpfleet and compiling the
 mission again (a :class:`~cpfleet.planning.instance.PlanningInstance` does
@@ -290,6 +298,11 @@ class ImproveParameters:
         module docstring): the share of ``max_work`` kept for it (``0``: no
         descent), and how many positions either side of a visit (or of the
         nearest visit of another route) it tries.
+    fills
+        Whether the station programme may top a store up before any send
+        (:class:`~cpfleet.planning.heuristic.RoutePlanner`'s ``fills``); the
+        descent then first re-plans the routes as they are.  Without, only
+        where the start schedule has fills.
     """
 
     min_remove: int = 2
@@ -315,6 +328,7 @@ class ImproveParameters:
     max_work: int | None = None
     descent_share: float = 0.0
     descent_window: int = 8
+    fills: bool = False
 
 
 @dataclass(frozen=True)
@@ -448,6 +462,7 @@ class _Clock:
         self._nav: dict[tuple[str, str, str], int] = {}
         self._visit: dict[tuple[str, int], int] = {}
         self._send: dict[tuple[str, bool, bool], int] = {}
+        self._fill: dict[tuple[str, str, int, int], int] = {}
         self._refuel: dict[tuple[str, str, str], tuple[int, int]] = {}
         self._asv: dict[tuple[str | None, str], int] = {}
 
@@ -476,6 +491,16 @@ class _Clock:
             actions = self.instance.send_actions(auv, image, sample)
             v = sum(_ms(a.duration) + _SEP_MS for a in actions)
             self._send[key] = v
+        return v
+
+    def fill(self, auv: str, step: Step) -> int:
+        """A fill step's takes in ms."""
+        key = (auv, step.waypoint, step.fill_image, step.fill_sample)
+        v = self._fill.get(key)
+        if v is None:
+            actions = self.instance.fill_actions(auv, *key[1:])
+            v = sum(_ms(a.duration) + _SEP_MS for a in actions)
+            self._fill[key] = v
         return v
 
     def refuel(self, auv: str, frm: str, dock: str) -> tuple[int, int]:
@@ -533,6 +558,8 @@ class _Clock:
             if step.kind is StepKind.GOAL:
                 assert step.group is not None
                 run += self.visit(auv, step.group)
+            elif step.kind is StepKind.FILL:
+                run += self.fill(auv, step)
             elif step.kind is StepKind.TRANSMIT:
                 if run:
                     out.append((0, run, 0, ""))
@@ -686,7 +713,11 @@ class _Chain:
         # the wide search for pure navigations only where the start needs them
         # (elsewhere it lets the search wander into routes with detours)
         wide = any(s.kind is StepKind.NAVIGATE for r in routes.values() for s in r)
-        self.planners = {a: RoutePlanner(instance, a, fallback=wide) for a in self.names}
+        # fills everywhere when asked, or when the start needs them
+        fills = params.fills or any(s.kind is StepKind.FILL for r in routes.values() for s in r)
+        self.planners = {
+            a: RoutePlanner(instance, a, fallback=wide, fills=fills) for a in self.names
+        }
         self.evaluations = 0
         self.work = 0
         self.cache: dict[
@@ -1390,6 +1421,21 @@ class _Chain:
         stats = self.descent
         target_ms = None if self.params.target is None else math.floor(self.params.target * 1000)
         self.current = self.best if self.best is not None else self.start
+        if self.params.fills:
+            # the routes as they are, their stations re-planned with fills
+            again = self._evaluate(dict(self.current.orders))
+            if (
+                again is not None
+                and (again.makespan, again.cost) < (self.current.makespan, self.current.cost)
+                and self._exact(again)
+            ):
+                self.current = again
+                if (again.makespan, again.cost) < self.best_key:
+                    self.best = again
+                    self.best_key = (again.makespan, again.cost)
+                    self.trace.append((iteration, again.makespan))
+                    if on_best is not None:
+                        on_best(iteration, again.makespan)
         moved = True
         while moved:
             moved = False
@@ -1730,7 +1776,11 @@ def _run_chains(
     children: list[_ChainProcess] = []
     try:
         for i in range(1, workers):
-            children.append(_ChainProcess(i, {**arguments, "seed": _chain_seed(seed, i)}))
+            # a portfolio: the odd chains plan with fills, the even ones without
+            chain = {**arguments, "seed": _chain_seed(seed, i)}
+            if i % 2 == 1:
+                chain["params"] = replace(params, fills=True)
+            children.append(_ChainProcess(i, chain))
 
         def stop_here() -> bool:
             return should_stop is not None and should_stop()
@@ -1801,7 +1851,8 @@ def improve_schedule(
     iterations
         The work budget: destroy-repair iterations per chain (``>= 0``).
     workers
-        Independent chains: chain 0 here, the others in as many processes.
+        Independent chains: chain 0 here, the others in as many processes
+        (the odd ones with fills, see "Workers" in the module docstring).
     should_stop
         Polled once per iteration; when it returns true the best schedule so
         far is returned.

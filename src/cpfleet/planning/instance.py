@@ -14,6 +14,10 @@ An AUV's route is a sequence of *steps*, each one of
   ``rexrov_target_approach`` then ``rexrov_target_id``);
 * a **transmission** at the transmission centre (TC): ``rexrov_send_image_data``
   and/or ``rexrov_send_sample_data``, each allowed only with a full store;
+* a **fill**: extra ``rexrov_take_image`` or ``rexrov_take_sample_data``
+  actions at the waypoint of an observation point that tops a store up to
+  exactly its capacity, so that it can be sent (the domain lets a take
+  repeat; :meth:`PlanningInstance.fill_actions`);
 * a **refuel** at a dock: ``rexrov_refuelling`` from the current waypoint ``p`` to
   the dock ``refuel_dock(p)`` (the travel is part of that action), then
   ``rexrov_undock``.  When ``p`` is so far from its dock that the action's
@@ -32,7 +36,8 @@ each visit adds at most one image unit (with the default one-unit captures):
 the *main* group holds explore, image and sample goals; a target goal gets its
 own group (approach then identification) when the point also has an image goal.
 With one-unit steps an image or sample store can always be filled exactly, which
-the domain requires before sending (``>= capacity``).
+the domain requires before sending (``>= capacity``), by the visits or by a
+fill.
 
 Energy rules (exact, per the domain)
 ------------------------------------
@@ -77,7 +82,7 @@ the mission's numbers, so they equal what a validator computes from the PDDL.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from fractions import Fraction
@@ -135,6 +140,10 @@ class StepKind(StrEnum):
     #: a pure navigation: the AUV sails to the step's waypoint and acts nowhere
     #: there (to burn energy into a refuel's window, or to reach another dock)
     NAVIGATE = "navigate"
+    #: extra takes at the step's waypoint that fill a store exactly, so that it
+    #: can be sent (the domain lets ``rexrov_take_image`` and
+    #: ``rexrov_take_sample_data`` repeat at any observation point)
+    FILL = "fill"
 
 
 @dataclass(frozen=True, slots=True)
@@ -588,6 +597,128 @@ class PlanningInstance:
         actions = tuple(out)
         memo[key] = actions
         return actions
+
+    def fill_unit(self, auv: str, waypoint: str, image: bool) -> tuple[str, int] | None:
+        """The observation point whose repeated takes fill a store of ``auv`` at ``waypoint``.
+
+        ``(point, units per take)``: among the observation points at
+        ``waypoint`` that capture data of the kind (``ob_image_capture > 0`` or
+        ``ob_sample_inspection > 0``), the one with the fewest units per take
+        (then the first by name).  ``None`` when ``auv`` cannot take there: it
+        must be capable, carry the camera (images) or the perception sensor
+        (samples) and may act at ``waypoint``.
+        """
+        key = ("fill", auv, waypoint, image)
+        memo = self._memo
+        if key in memo:
+            cached = memo[key]
+            assert cached is None or isinstance(cached, tuple)
+            return cached
+        v = self.mission.auv(auv)
+        sensor = v.camera if image else v.perception_sensor
+        found: tuple[str, int] | None = None
+        if v.capable and sensor is not None and self.mission.may_act(auv, waypoint):
+            for ob in sorted(self.mission.observation_points, key=lambda o: o.name):
+                units = ob.image_data if image else ob.sample_data
+                if ob.waypoint == waypoint and units and (found is None or units < found[1]):
+                    found = (ob.name, units)
+        memo[key] = found
+        return found
+
+    def can_fill(self, auv: str, waypoint: str) -> bool:
+        """Whether ``auv`` can take images or samples at ``waypoint`` (:meth:`fill_unit`)."""
+        return any(self.fill_unit(auv, waypoint, image) is not None for image in (True, False))
+
+    def fills_a_store(self, auv: str, groups: Collection[int]) -> bool:
+        """Whether ``auv`` can make one of its stores exactly full with ``groups``.
+
+        A store of capacity ``C`` at level ``l_0`` is full after the visits of
+        a subset of the groups whose units sum to ``C - l_0``, or after a fill
+        at the waypoint of one of the groups (or at the AUV's start).
+        """
+        v = self.mission.auv(auv)
+        options = [o for g in groups if (o := self.option(auv, g)) is not None]
+        if any(self.can_fill(auv, w) for w in {v.start, *(o.waypoint for o in options)}):
+            return True
+        for cap, start, attr in (
+            (v.image_capacity, v.initial_image_data, "image_units"),
+            (v.sample_capacity, v.initial_sample_data, "sample_units"),
+        ):
+            reachable = {start}
+            for o in options:
+                u = getattr(o, attr)
+                if u:
+                    reachable |= {r + u for r in reachable if r + u <= cap}
+            if cap in reachable:
+                return True
+        return False
+
+    def fill_actions(
+        self, auv: str, waypoint: str, image_takes: int, sample_takes: int
+    ) -> tuple[ActionSpec, ...]:
+        """The takes of a fill step: ``image_takes`` images, then ``sample_takes`` samples.
+
+        Each take is the domain's ``rexrov_take_image`` (or
+        ``rexrov_take_sample_data``) of :meth:`fill_unit`'s observation point:
+        it needs ``e >= action_min_energy`` at its start and drains
+        ``action_energy``.
+
+        Raises
+        ------
+        ValueError
+            When ``auv`` cannot take data of a requested kind at ``waypoint``.
+        """
+        key = ("fa", auv, waypoint, image_takes, sample_takes)
+        memo = self._memo
+        cached = memo.get(key)
+        if cached is not None:
+            assert isinstance(cached, tuple)
+            return cached
+        c = self._constants
+        v = self.mission.auv(auv)
+        out: list[ActionSpec] = []
+        for image, takes in ((True, image_takes), (False, sample_takes)):
+            if not takes:
+                continue
+            unit = self.fill_unit(auv, waypoint, image)
+            if unit is None:
+                kind = "images" if image else "samples"
+                raise ValueError(f"{auv} cannot take {kind} at {waypoint}")
+            ob, units = unit
+            if image:
+                assert v.camera is not None
+                spec = ActionSpec(
+                    Action.TAKE_IMAGE,
+                    (auv, ob, waypoint, v.camera),
+                    c["take_image_duration"],
+                    c["action_min_energy"],
+                    c["action_energy"],
+                    image_units=units,
+                )
+            else:
+                assert v.perception_sensor is not None
+                spec = ActionSpec(
+                    Action.TAKE_SAMPLE,
+                    (auv, ob, waypoint, v.perception_sensor),
+                    c["take_sample_duration"],
+                    c["action_min_energy"],
+                    c["action_energy"],
+                    sample_units=units,
+                )
+            out.extend([spec] * takes)
+        actions = tuple(out)
+        memo[key] = actions
+        return actions
+
+    def fill_energy(
+        self, auv: str, waypoint: str, image_takes: int, sample_takes: int
+    ) -> tuple[Fraction, Fraction]:
+        """``(required on arrival, drain)`` of a fill step (under the energy model)."""
+        return _energy_profile(
+            self.fill_actions(auv, waypoint, image_takes, sample_takes),
+            self.safe_reserve,
+            self._vehicle_numbers[auv].held_back,
+        )
 
     def transmit_energy(self, auv: str, image: bool, sample: bool) -> tuple[Fraction, Fraction]:
         """``(required on arrival, drain)`` of a transmission step (under the energy model)."""

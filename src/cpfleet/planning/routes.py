@@ -18,6 +18,11 @@ inequality:
 * **transmission** at the TC: ``rexrov_can_act(auv, TC)``; each sent store must be
   exactly full (``level == capacity``) and reset to 0; energy as for a visit with
   the send actions;
+* **fill** at a waypoint (after a navigation there when the AUV is elsewhere):
+  the AUV must be able to take data of each kind there
+  (:meth:`~cpfleet.planning.instance.PlanningInstance.fill_unit`), each take
+  needs ``level < capacity`` at its start and the stores must end at
+  ``level + takes * units <= capacity``; energy as for a visit with the takes;
 * **refuel** from the current waypoint ``p``: the step's dock must be
   ``refuel_dock(auv, p)`` and ``d(p, dock) * rate + m <= e <= threshold * capacity - m``
   (when the refuel sails first, ``d * rate + reserve + m <= e <= threshold *
@@ -234,6 +239,40 @@ def evaluate_route(instance: PlanningInstance, auv: str, route: Sequence[Step]) 
                     image = 0
                 if step.send_sample:
                     sample = 0
+            elif step.kind is StepKind.FILL:
+                if position != step.waypoint:
+                    navigate(index, step.waypoint)
+                for of_images, takes in ((True, step.fill_image), (False, step.fill_sample)):
+                    if not takes:
+                        continue
+                    kind = "image" if of_images else "sample"
+                    unit = instance.fill_unit(auv, step.waypoint, of_images)
+                    if unit is None:
+                        raise _RuleError(
+                            index, f"{label}: {auv} cannot take {kind}s at {step.waypoint}"
+                        )
+                    level, cap = (
+                        (image, vehicle.image_capacity)
+                        if of_images
+                        else (sample, vehicle.sample_capacity)
+                    )
+                    if level + takes * unit[1] > cap:
+                        raise _RuleError(
+                            index,
+                            f"{label}: {kind} store {level}/{cap} cannot take "
+                            f"{takes * unit[1]} more",
+                        )
+                required, drain = instance.fill_energy(
+                    auv, step.waypoint, step.fill_image, step.fill_sample
+                )
+                need(index, energy, required, label)
+                energy -= drain
+                used += drain
+                for spec in instance.fill_actions(
+                    auv, step.waypoint, step.fill_image, step.fill_sample
+                ):
+                    image += spec.image_units
+                    sample += spec.sample_units
             elif step.kind is StepKind.NAVIGATE:
                 if position == step.waypoint:
                     raise _RuleError(index, f"{label}: {auv} is already at {step.waypoint}")

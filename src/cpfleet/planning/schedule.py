@@ -1,8 +1,8 @@
 """Route-level solutions: what every planner of cpfleet produces.
 
 A :class:`Schedule` fixes, per AUV, the ordered :class:`Step` s of its route
-(goal visits, transmissions, refuels, pure navigations) and, optionally, a planned start time per
-step.  The planned times are only used to order the steps that share a
+(goal visits, transmissions, refuels, pure navigations, fills) and, optionally,
+a planned start time per step.  The planned times are only used to order the steps that share a
 resource (the ASV serves refuels one at a time; the TC channel carries one send
 at a time); the exporter (:mod:`cpfleet.planning.export`) recomputes exact
 earliest start times from the orders, so a schedule built with integer ticks or
@@ -28,15 +28,20 @@ class Step:
     Attributes
     ----------
     kind
-        Goal visit, transmission, refuel or pure navigation.
+        Goal visit, transmission, refuel, pure navigation or fill.
     waypoint
         Where the step's actions take place: the observation point's waypoint,
-        the transmission centre, the dock refuelled at, or where a pure
-        navigation ends.
+        the transmission centre, the dock refuelled at, where a pure
+        navigation ends, or where a fill takes its extra images and samples.
     group
         Index of the visit group (goal visits only).
     send_image, send_sample
         Which stores a transmission sends (at least one).
+    fill_image, fill_sample
+        Extra takes of a fill (at least one of them positive), each one
+        ``rexrov_take_image`` or ``rexrov_take_sample_data`` of the observation
+        point :meth:`~cpfleet.planning.instance.PlanningInstance.fill_unit`
+        names.
     start
         Planned start time of the step's first action (seconds), if known.
     """
@@ -46,6 +51,8 @@ class Step:
     group: int | None = None
     send_image: bool = False
     send_sample: bool = False
+    fill_image: int = 0
+    fill_sample: int = 0
     start: Fraction | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
@@ -57,6 +64,12 @@ class Step:
             raise ValueError("a transmit step must send images, samples or both")
         if self.kind is not StepKind.TRANSMIT and (self.send_image or self.send_sample):
             raise ValueError(f"a {self.kind.value} step sends nothing")
+        if self.fill_image < 0 or self.fill_sample < 0:
+            raise ValueError("a fill step takes a non-negative number of images and samples")
+        if self.kind is StepKind.FILL and not (self.fill_image or self.fill_sample):
+            raise ValueError("a fill step must take at least one image or sample")
+        if self.kind is not StepKind.FILL and (self.fill_image or self.fill_sample):
+            raise ValueError(f"a {self.kind.value} step takes no extra images or samples")
 
     @classmethod
     def goal(cls, group: int, waypoint: str, start: Fraction | None = None) -> Step:
@@ -76,6 +89,12 @@ class Step:
     def navigate(cls, waypoint: str, start: Fraction | None = None) -> Step:
         return cls(StepKind.NAVIGATE, waypoint, start=start)
 
+    @classmethod
+    def fill(
+        cls, waypoint: str, *, image: int = 0, sample: int = 0, start: Fraction | None = None
+    ) -> Step:
+        return cls(StepKind.FILL, waypoint, fill_image=image, fill_sample=sample, start=start)
+
     def __str__(self) -> str:
         if self.kind is StepKind.GOAL:
             return f"goal#{self.group}@{self.waypoint}"
@@ -85,6 +104,10 @@ class Step:
             return f"send[{what}]@{self.waypoint}"
         if self.kind is StepKind.NAVIGATE:
             return f"navigate@{self.waypoint}"
+        if self.kind is StepKind.FILL:
+            taken = (("image", self.fill_image), ("sample", self.fill_sample))
+            what = "+".join(f"{n} {name}" for name, n in taken if n)
+            return f"fill[{what}]@{self.waypoint}"
         return f"refuel@{self.waypoint}"
 
 

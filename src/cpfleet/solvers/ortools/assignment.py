@@ -109,6 +109,9 @@ def _map_steps(
             elif step.kind is StepKind.NAVIGATE:
                 problems.append(f"{auv} step {pos}: the route model has no pure navigation")
                 continue
+            elif step.kind is StepKind.FILL:
+                problems.append(f"{auv} step {pos}: the route model has no fill")
+                continue
             elif step.kind is StepKind.REFUEL:
                 copies = net.docks.get(step.waypoint, ())
                 k = used.get(step.waypoint, 0)
