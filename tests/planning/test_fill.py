@@ -27,6 +27,7 @@ from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Step
 from cpfleet.result import Result
 from cpfleet.scenarios import load_preset
+from cpfleet.schemas import report_schema
 
 
 @pytest.fixture
@@ -99,8 +100,13 @@ def test_the_pipeline_plans_it_and_its_report_keeps_the_fill(short: PlanningInst
     assert result.has_plan and result.plan_valid is True
     assert result.schedule is not None
     assert result.schedule.count(StepKind.FILL) >= 1
-    again = Result.from_dict(json.loads(json.dumps(result.to_dict())))
+    report = json.loads(json.dumps(result.to_dict()))
+    again = Result.from_dict(report)
     assert again.schedule == result.schedule
+    jsonschema = pytest.importorskip("jsonschema")
+    jsonschema.Draft202012Validator(report_schema()).validate(report)
+    fills = [s for r in report["routes"].values() for s in r if s["kind"] == "fill"]
+    assert fills and all(s["fill_image"] + s["fill_sample"] >= 1 for s in fills)
 
 
 def test_the_simulator_executes_a_plan_with_a_fill(short: PlanningInstance) -> None:
