@@ -1288,24 +1288,8 @@ def _plan_route(
 
 
 def _data_potential(instance: PlanningInstance, auv: str, groups: Collection[int]) -> bool:
-    """Whether ``auv``'s groups (in any order) can make one of its stores exactly full."""
-    v = instance.mission.auv(auv)
-    if not instance.can_transmit(auv):
-        return False
-    for cap, start, attr in (
-        (v.image_capacity, v.initial_image_data, "image_units"),
-        (v.sample_capacity, v.initial_sample_data, "sample_units"),
-    ):
-        reachable = {start}
-        for g in groups:
-            o = instance.option(auv, g)
-            if o is None or not getattr(o, attr):
-                continue
-            u = getattr(o, attr)
-            reachable |= {r + u for r in reachable if r + u <= cap}
-        if cap in reachable:
-            return True
-    return False
+    """Whether ``auv`` may send and its groups (in any order) make a store exactly full."""
+    return instance.can_transmit(auv) and instance.visits_fill_a_store(auv, groups)
 
 
 def construct_schedule(
@@ -1458,19 +1442,31 @@ def _add_transmission(
     takes (a fill) where an AUV's visits are.
     """
     instance = search.instance
-    best: tuple[float, str, _Route] | None = None
     longest = max((r.estimate for r in routes.values()), default=0.0)
-    for auv in sorted(routes):
-        if not _data_potential(instance, auv, work[auv]):
-            continue
-        trial = _plan_route(search, auv, work[auv], True, preferred[auv])
-        if trial is None:
-            continue
-        score = max(longest, trial.estimate)
-        if best is None or (score, trial.estimate) < (best[0], best[2].estimate):
-            best = (score, auv, trial)
-    if best is not None:
-        routes[best[1]] = best[2]
+
+    def send_where_cheapest(fills: bool) -> bool:
+        """The AUV whose route grows least sends (by its visits' stores, or
+        with ``fills`` one topped up); whether one can."""
+        best: tuple[float, str, _Route] | None = None
+        for auv in sorted(routes):
+            able = (
+                instance.can_transmit(auv) and instance.fills_a_store(auv, work[auv])
+                if fills
+                else _data_potential(instance, auv, work[auv])
+            )
+            if not able:
+                continue
+            trial = _plan_route(search, auv, work[auv], True, preferred[auv], fills=fills)
+            if trial is None:
+                continue
+            score = max(longest, trial.estimate)
+            if best is None or (score, trial.estimate) < (best[0], best[2].estimate):
+                best = (score, auv, trial)
+        if best is not None:
+            routes[best[1]] = best[2]
+        return best is not None
+
+    if send_where_cheapest(fills=False):
         return
     # move data-carrying groups to the AUV able to collect the most
     for auv in sorted(routes, key=lambda a: -_potential_units(instance, a, work[a])):
@@ -1515,17 +1511,7 @@ def _add_transmission(
             routes[auv] = trial
             return
     # last, a store topped up with extra takes where the AUV's visits are
-    for auv in sorted(routes):
-        if not (instance.can_transmit(auv) and instance.fills_a_store(auv, work[auv])):
-            continue
-        trial = _plan_route(search, auv, work[auv], True, preferred[auv], fills=True)
-        if trial is None:
-            continue
-        score = max(longest, trial.estimate)
-        if best is None or (score, trial.estimate) < (best[0], best[2].estimate):
-            best = (score, auv, trial)
-    if best is not None:
-        routes[best[1]] = best[2]
+    if send_where_cheapest(fills=True):
         return
     raise HeuristicError(
         "the data goal needs a transmission, but no AUV can fill a store exactly (by its "

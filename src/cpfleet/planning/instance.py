@@ -637,9 +637,15 @@ class PlanningInstance:
         at the waypoint of one of the groups (or at the AUV's start).
         """
         v = self.mission.auv(auv)
+        waypoints = {v.start, *(o.waypoint for g in groups if (o := self.option(auv, g)))}
+        return any(self.can_fill(auv, w) for w in waypoints) or self.visits_fill_a_store(
+            auv, groups
+        )
+
+    def visits_fill_a_store(self, auv: str, groups: Collection[int]) -> bool:
+        """Whether the visits of some of ``groups`` make a store of ``auv`` exactly full."""
+        v = self.mission.auv(auv)
         options = [o for g in groups if (o := self.option(auv, g)) is not None]
-        if any(self.can_fill(auv, w) for w in {v.start, *(o.waypoint for o in options)}):
-            return True
         for cap, start, attr in (
             (v.image_capacity, v.initial_image_data, "image_units"),
             (v.sample_capacity, v.initial_sample_data, "sample_units"),
@@ -681,30 +687,20 @@ class PlanningInstance:
             if not takes:
                 continue
             unit = self.fill_unit(auv, waypoint, image)
-            if unit is None:
+            sensor = v.camera if image else v.perception_sensor
+            if unit is None or sensor is None:
                 kind = "images" if image else "samples"
                 raise ValueError(f"{auv} cannot take {kind} at {waypoint}")
             ob, units = unit
-            if image:
-                assert v.camera is not None
-                spec = ActionSpec(
-                    Action.TAKE_IMAGE,
-                    (auv, ob, waypoint, v.camera),
-                    c["take_image_duration"],
-                    c["action_min_energy"],
-                    c["action_energy"],
-                    image_units=units,
-                )
-            else:
-                assert v.perception_sensor is not None
-                spec = ActionSpec(
-                    Action.TAKE_SAMPLE,
-                    (auv, ob, waypoint, v.perception_sensor),
-                    c["take_sample_duration"],
-                    c["action_min_energy"],
-                    c["action_energy"],
-                    sample_units=units,
-                )
+            spec = ActionSpec(
+                Action.TAKE_IMAGE if image else Action.TAKE_SAMPLE,
+                (auv, ob, waypoint, sensor),
+                c["take_image_duration" if image else "take_sample_duration"],
+                c["action_min_energy"],
+                c["action_energy"],
+                image_units=units if image else 0,
+                sample_units=0 if image else units,
+            )
             out.extend([spec] * takes)
         actions = tuple(out)
         memo[key] = actions
