@@ -4,6 +4,7 @@ the machine's speed."""
 
 from __future__ import annotations
 
+import math
 import time
 
 import pytest
@@ -95,6 +96,25 @@ def test_every_search_is_capped_at_the_seconds_left() -> None:
     with stop_on_signals(request):
         run_solver(solver, _busy_model())
     assert solver.parameters.max_time_in_seconds <= 0.3
+
+
+def test_without_a_ceiling_a_deterministic_search_has_no_wall_clock_backstop() -> None:
+    budget = Budget(30.0, ceiling=False)
+    deterministic = new_solver(0.05, seed=0, deterministic=True)
+    assert deterministic.parameters.max_time_in_seconds == BACKSTOP_FACTOR * 0.05 + 1
+    timed = new_solver(0.05, seed=0, workers=1)
+    with stop_on_signals(budget.request):
+        run_solver(deterministic, _busy_model())
+        run_solver(timed, _busy_model())
+    assert math.isinf(deterministic.parameters.max_time_in_seconds)
+    assert timed.parameters.max_time_in_seconds == 0.05  # a wall-clock budget stays one
+    # with a ceiling the backstop stays, capped at the deadline
+    capped = Budget(30.0)
+    capped.keep(0.0)
+    again = new_solver(0.05, seed=0, deterministic=True)
+    with stop_on_signals(capped.request):
+        run_solver(again, _busy_model())
+    assert again.parameters.max_time_in_seconds == BACKSTOP_FACTOR * 0.05 + 1
 
 
 def test_a_search_started_after_a_stop_returns_at_once() -> None:

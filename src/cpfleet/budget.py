@@ -76,6 +76,8 @@ class Budget:
         if self.started is None:
             self.started = self.clock()
         self.reserve = 0.0
+        if not self.ceiling:
+            self.request.count_work_only()
 
     @property
     def due_at(self) -> float:

@@ -53,6 +53,21 @@ class StopRequest:
         self._lock = threading.Lock()
         self._watched: list[_Stoppable] = []
         self._deadline: tuple[float, Callable[[], float]] | None = None
+        self._work_only = False
+
+    @property
+    def work_only(self) -> bool:
+        """Whether the solve has no ceiling (:meth:`count_work_only`)."""
+        return self._work_only
+
+    def count_work_only(self) -> None:
+        """Let every search that counts its work end by its work alone.
+
+        Only :class:`cpfleet.budget.Budget` calls it, without a ceiling: a
+        CP-SAT search with a deterministic limit then has no wall-clock
+        backstop either, so that its result does not depend on the load.
+        """
+        self._work_only = True
 
     @property
     def is_set(self) -> bool:

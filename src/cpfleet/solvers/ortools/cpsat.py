@@ -37,7 +37,8 @@ POLL_SECONDS = 0.05
 #: (the routing relaxation of problem_4 with 3 AUVs took 4.2 s, its model
 #: built, for a 1.4 s deterministic budget on this kind of machine; the
 #: factor was 3), so that the deterministic budget, not the machine's speed,
-#: ends the search; the solve's deadline still caps it (:func:`run_solver`).
+#: ends the search; the solve's deadline still caps it, and a solve without a
+#: ceiling lifts it (:func:`run_solver`).
 BACKSTOP_FACTOR = 10
 
 
@@ -92,7 +93,9 @@ def run_solver(
     is set or its deadline has passed; CP-SAT then returns its best solution
     so far, as at a time limit.  A request already set when the search starts
     stops it right away, and the search's wall-clock limit is capped at the
-    seconds left to the request's deadline.
+    seconds left to the request's deadline.  A request that counts work only
+    (a solve without a ceiling) lifts the wall-clock backstop of a search
+    with a deterministic limit instead.
 
     Returns
     -------
@@ -103,10 +106,13 @@ def run_solver(
     if request is None:
         return solver.solve(model, callback)
     left = request.seconds_left()
+    p = solver.parameters
     if math.isfinite(left):
         # the solve's ceiling caps every search, whatever its own budget says
-        p = solver.parameters
         p.max_time_in_seconds = max(0.0, min(p.max_time_in_seconds, left))
+    elif request.work_only and math.isfinite(p.max_deterministic_time):
+        # no ceiling: a search that counts its work ends by its work alone
+        p.max_time_in_seconds = math.inf
     outcome: dict[str, Any] = {}
 
     def search() -> None:
