@@ -341,6 +341,8 @@ def _fill_a_store(instance: PlanningInstance, result: dict[str, list[int]]) -> N
             if cap in _store_sums(level, units(auv, result[auv], attr), cap):
                 return
     best: tuple[int, float, str, tuple[int, ...]] | None = None
+    # failing that, the nearest group where a sender could top a store up
+    fill_move: tuple[int, float, str, tuple[int, ...]] | None = None
     for auv in senders:
         centre = _centre(instance, auv, result[auv])
         foreign = [
@@ -350,12 +352,13 @@ def _fill_a_store(instance: PlanningInstance, result: dict[str, list[int]]) -> N
             for g in gs
             if instance.option(auv, g) is not None
         ]
-        foreign.sort(
-            key=lambda g: (
-                float(np.hypot(*(np.array(_xy(instance, instance.groups[g].waypoint)) - centre))),
-                g,
-            )
-        )
+        distance = {g: _spread(instance, g, centre) for g in foreign}
+        foreign.sort(key=lambda g: (distance[g], g))
+        fillers = (g for g in foreign if instance.can_fill(auv, instance.groups[g].waypoint))
+        if (g := next(fillers, None)) is not None:
+            nearest: tuple[int, float, str, tuple[int, ...]] = (1, distance[g], auv, (g,))
+            if fill_move is None or nearest < fill_move:
+                fill_move = nearest
         for attr, level, cap in levels(auv):
             # fewest moved groups reaching each level, own groups first (free)
             reach: dict[int, tuple[int, ...]] = dict.fromkeys(
@@ -374,32 +377,15 @@ def _fill_a_store(instance: PlanningInstance, result: dict[str, list[int]]) -> N
             if cap not in reach:
                 continue
             moved = reach[cap]
-            spread = sum(
-                float(np.hypot(*(np.array(_xy(instance, instance.groups[g].waypoint)) - centre)))
-                for g in moved
-            )
-            key = (len(moved), spread, auv, moved)
+            key = (len(moved), sum(distance[g] for g in moved), auv, moved)
             if best is None or key < best:
                 best = key
     if best is None:
         # no move fills a store by visits alone: a sender that can top one up
-        # with extra takes where its groups are needs nothing, else the
-        # nearest group where one can
+        # with extra takes where its groups are needs nothing
         if any(instance.fills_a_store(auv, result[auv]) for auv in senders):
             return
-        for auv in senders:
-            centre = _centre(instance, auv, result[auv])
-            for g in sorted(
-                (g for other, gs in result.items() if other != auv for g in gs),
-                key=lambda g: (_spread(instance, g, centre), g),
-            ):
-                if instance.option(auv, g) is not None and instance.can_fill(
-                    auv, instance.groups[g].waypoint
-                ):
-                    key = (1, _spread(instance, g, centre), auv, (g,))
-                    if best is None or key < best:
-                        best = key
-                    break
+        best = fill_move
     if best is None:
         return
     _, _, auv, moved = best

@@ -300,9 +300,8 @@ class ImproveParameters:
         nearest visit of another route) it tries.
     fills
         Whether the station programme may top a store up before any send
-        (:class:`~cpfleet.planning.heuristic.RoutePlanner`'s ``fills``); the
-        descent then first re-plans the routes as they are.  Without, only
-        where the start schedule has fills.
+        (:class:`~cpfleet.planning.heuristic.RoutePlanner`'s ``fills``).
+        Without, only where the start schedule has fills.
     """
 
     min_remove: int = 2
@@ -1421,21 +1420,6 @@ class _Chain:
         stats = self.descent
         target_ms = None if self.params.target is None else math.floor(self.params.target * 1000)
         self.current = self.best if self.best is not None else self.start
-        if self.params.fills:
-            # the routes as they are, their stations re-planned with fills
-            again = self._evaluate(dict(self.current.orders))
-            if (
-                again is not None
-                and (again.makespan, again.cost) < (self.current.makespan, self.current.cost)
-                and self._exact(again)
-            ):
-                self.current = again
-                if (again.makespan, again.cost) < self.best_key:
-                    self.best = again
-                    self.best_key = (again.makespan, again.cost)
-                    self.trace.append((iteration, again.makespan))
-                    if on_best is not None:
-                        on_best(iteration, again.makespan)
         moved = True
         while moved:
             moved = False
