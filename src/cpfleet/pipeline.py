@@ -27,7 +27,9 @@ fixes each stage's work from the time limit and the mission alone:
    :data:`_JOINT_IMPROVE_SHARE` of the seconds, so that ``joint`` mode keeps
    ``ga`` mode's improved plan; then the polish, a relocation descent
    from the best plan so far (:data:`_POLISH_SHARE`, with a search across
-   the AUVs :data:`_JOINT_POLISH_SHARE`); under the ceiling a search whose
+   the AUVs :data:`_JOINT_POLISH_SHARE`), beside which the other workers
+   search from the same plan when its work is at least
+   :data:`_CHAIN_MIN_WORK`; under the ceiling a search whose
    work outlasts the clock stops where the later searches' shares begin;
 6. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
    mode) or over every AUV able to perform each group (``joint`` mode), with
@@ -404,6 +406,10 @@ _JOINT_IMPROVE_SHARE = 0.30
 #: last first, same cells and settings): never longer, shorter in 3
 #: (problem_5 with one AUV 45 629 -> 45 585, problem_5 with 2 AUVs in ga mode
 #: 25 207 -> 25 147); CP-SAT's share in ga mode goes from 0.3 to 0.2.
+#: With several workers the other chains search from the same plan beside the
+#: descent (chain 0): on the same cells never longer, shorter in 9 (problem_4
+#: with one AUV 43 345 -> 43 060 s, problem_5 with 3 AUVs in ga mode
+#: 16 041 -> 15 938), where the second core idled before.
 _POLISH_SHARE = 0.20
 
 #: In ``joint`` mode with a search across the AUVs, the polish's share (it and
@@ -998,8 +1004,8 @@ def solve(
                     allowed=search_allowed,
                     seed=seed,
                     iterations=_IMPROVE_MAX_ITERATIONS,
-                    # the descent draws nothing at random: one chain
-                    workers=workers if work >= _CHAIN_MIN_WORK and not polish else 1,
+                    # a polish's descent is chain 0; the other chains search
+                    workers=workers if work >= _CHAIN_MIN_WORK else 1,
                     should_stop=search_over,
                     params=ImproveParameters(
                         patience=_IMPROVE_PATIENCE,

@@ -522,6 +522,59 @@ def test_a_pure_descent_reaches_a_local_optimum_of_single_relocations(single: Ca
     assert again.makespan == result.makespan
 
 
+def test_beside_a_pure_descent_the_other_chains_search(
+    single: Case, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``descent_share=1`` with several workers: chain 0 descends, the others run
+    the destroy-repair search (the odd ones with fills), not a second descent."""
+    seen: dict[int, tuple[float, bool]] = {}
+
+    class Spy:
+        def __init__(self, index: int, arguments: dict[str, object]) -> None:
+            params = arguments["params"]
+            assert isinstance(params, ImproveParameters)
+            seen[index] = (params.descent_share, params.fills)
+
+        def done(self) -> bool:
+            return True
+
+        def outcome(self) -> object:
+            raise RuntimeError("not run")
+
+        def close(self) -> None:
+            pass
+
+    monkeypatch.setattr(improve_module, "_ChainProcess", Spy)
+    params = ImproveParameters(max_work=20_000, descent_share=1.0)
+    result = improve_schedule(
+        single.instance, single.start, allowed=single.allocation.allowed(), seed=0,
+        iterations=10**6, workers=3, params=params,
+    )  # fmt: skip
+    assert seen == {1: (0.0, True), 2: (0.0, False)}
+    assert result.chains == 1 and result.iterations == 0  # chain 0: the descent alone
+
+
+def test_a_descent_beside_a_search_is_never_worse_and_reproducible(single: Case) -> None:
+    """The descent is chain 0 whatever the workers, so two workers give its plan
+    or a shorter one, the same in every run."""
+
+    def run(workers: int) -> ImproveResult:
+        return improve_schedule(
+            single.instance, single.start, allowed=single.allocation.allowed(), seed=0,
+            iterations=10**6, workers=workers,
+            params=ImproveParameters(max_work=80_000, descent_share=1.0),
+        )  # fmt: skip
+
+    one, two, again = run(1), run(2), run(2)
+    assert two.chains == 2
+    assert two.makespan <= one.makespan
+    assert (two.makespan, two.chain) == (again.makespan, again.chain)
+    assert _routes(two.schedule) == _routes(again.schedule)
+    if two.chain == 1:  # the search's plan: destroy-repair iterations, no descent
+        assert two.iterations > 0 and two.operators["descent"].used == 0
+    _assert_valid(single, two)
+
+
 def test_the_descent_tries_the_route_that_ends_last_first(
     demo: Case, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -124,7 +124,8 @@ Descent
     have ``1 - descent_share`` of it, and the chain ends with a
     first-improvement descent from the best round's best solution in what
     they leave (``descent_share=1``: the descent alone, from the start
-    schedule; the pipeline's polish): each visit in turn, in route order,
+    schedule, in chain 0, while the other chains run the destroy-repair
+    search from that start: the pipeline's polish): each visit in turn, in route order,
     the AUVs latest end first (only the last route's moves can shorten the
     plan at once; ties in fleet order), is moved to each position up to
     ``descent_window`` places either side in its own route (nearest first)
@@ -1746,8 +1747,10 @@ def _run_chains(
 ) -> tuple[list[_ChainOutcome], list[str]]:
     """Chain 0 in this process (it reports its new bests to ``on_best``), the
     others in ``workers - 1`` processes; every chain stops when ``should_stop``
-    returns true.  The outcomes of the chains that ran (chain 0 first), and
-    why any other failed."""
+    returns true.  The odd chains plan with fills; with ``descent_share=1``
+    (the descent alone) only chain 0 descends, the others run the
+    destroy-repair search from the same start in the same work.  The outcomes
+    of the chains that ran (chain 0 first), and why any other failed."""
     arguments = {
         "mission": _mission_fields(instance.mission),
         "routes": routes,
@@ -1762,8 +1765,14 @@ def _run_chains(
         for i in range(1, workers):
             # a portfolio: the odd chains plan with fills, the even ones without
             chain = {**arguments, "seed": _chain_seed(seed, i)}
+            chain_params = params
             if i % 2 == 1:
-                chain["params"] = replace(params, fills=True)
+                chain_params = replace(chain_params, fills=True)
+            if params.descent_share >= 1:
+                # the descent draws nothing at random, so another would repeat
+                # chain 0's: the other chains search from the same start instead
+                chain_params = replace(chain_params, descent_share=0.0)
+            chain["params"] = chain_params
             children.append(_ChainProcess(i, chain))
 
         def stop_here() -> bool:
