@@ -24,10 +24,13 @@ fixes each stage's work from the time limit and the mission alone:
    when the work is at least :data:`_CHAIN_MIN_WORK`; in ``joint`` mode
    first the search ``ga`` mode runs (within the goal
    allocation, from the same start), then one across the AUVs for
-   :data:`_JOINT_IMPROVE_SHARE` of the seconds, so that ``joint`` mode keeps
+   :data:`_JOINT_IMPROVE_SHARE` of the seconds (its odd chains from the best
+   plan so far, the others from the start), so that ``joint`` mode keeps
    ``ga`` mode's improved plan; then the polish, a relocation descent
    from the best plan so far (:data:`_POLISH_SHARE`, with a search across
-   the AUVs :data:`_JOINT_POLISH_SHARE`), beside which the other workers
+   the AUVs :data:`_JOINT_POLISH_SHARE`; where CP-SAT's proofs do not hold
+   under the domain, what CP-SAT would have had but
+   :data:`_UNPROVEN_CP_SAT_SHARE`), beside which the other workers
    search from the same plan when its work is at least
    :data:`_CHAIN_MIN_WORK`; under the ceiling a search whose
    work outlasts the clock stops where the later searches' shares begin;
@@ -388,7 +391,14 @@ _IMPROVE_SHARE = 0.6
 #: 2 workers, seed 0, no ceiling): shorter in 3 (problem_4 with 3 AUVs,
 #: problem_5 with 2 and 3), never longer; the search wins 7 of the 12 over the
 #: one within the allocation, CP-SAT none (it only ties problem_1 with 2
-#: AUVs).  0.35 until the polish took 0.05 of it.
+#: AUVs).  0.35 until the polish took 0.05 of it.  Its odd chains (chain 1
+#: with 2 workers) start from the best plan so far, the search within the
+#: allocation's, its even ones from the constructive plan: on the 12 cells
+#: never longer, shorter in 3 (problem_3 with 2 AUVs 17 018 -> 16 830 s,
+#: problem_4 with 2 AUVs 21 867 -> 21 773, problem_6 with 2 AUVs
+#: 25 378 -> 25 116); every chain from the best plan lengthened 3
+#: (problem_2 with 2 AUVs 15 438 -> 15 944, problem_4 with 3 AUVs
+#: 15 079 -> 15 642, problem_5 with 2 AUVs 23 114 -> 23 545).
 _JOINT_IMPROVE_SHARE = 0.30
 
 #: Share of the planned seconds for the polish that follows the searches: a
@@ -415,6 +425,18 @@ _POLISH_SHARE = 0.20
 #: In ``joint`` mode with a search across the AUVs, the polish's share (it and
 #: the search across, 0.30 since, share what the search across had alone).
 _JOINT_POLISH_SHARE = 0.05
+
+#: Where CP-SAT's optimum, bound and infeasibility do not hold under the
+#: domain (pure navigations or fills may help: several docks, stores that a
+#: take can top up), CP-SAT can only add plans; it keeps this share of the
+#: planned seconds and the polish has the rest of what CP-SAT would have had
+#: (in ``ga`` mode 0.35 instead of 0.20).  Measured on the 18 ``ga`` cells
+#: (30 s, 2 workers, seed 0, no ceiling, domain energy model; all have
+#: several docks): never longer, shorter in 3 (problem_3 with 2 AUVs
+#: 17 018 -> 16 845 s, problem_3 with 3 AUVs 11 723 -> 11 677, problem_5 with
+#: 3 AUVs 15 938 -> 15 840); CP-SAT's plans only tied there (problem_1 with 2
+#: and 3 AUVs, problem_2 with 3: the hint it was given).
+_UNPROVEN_CP_SAT_SHARE = 0.05
 
 #: Share of the planned seconds of which the routing relaxation's
 #: deterministic budget is :data:`RELAXATION_SHARE` (at most
@@ -969,6 +991,9 @@ def solve(
     # may move (one AUV): it would repeat the first, and the polish and
     # CP-SAT keep ga mode's shares.
     searched = 0.0  # the shares of the planned seconds the searches were given
+    # CP-SAT's route model has no pure navigations nor fills: its optimum,
+    # bound and infeasibility hold under the domain only when they cannot help
+    beyond_cp = navigation_gain(instance) or fill_gain(instance)
     if "improve" in stages and heuristic_schedule is not None and not stop_requested():
         # (allowed groups, share of the planned seconds, polish)
         searches = [(allowed, _IMPROVE_SHARE, False)]
@@ -980,6 +1005,10 @@ def solve(
         # polish: the relocation descent from the best plan of the searches
         # (with one search, ga mode's share, so that joint mode repeats ga's)
         polish_share = _JOINT_POLISH_SHARE if len(searches) > 1 else _POLISH_SHARE
+        if beyond_cp is not None:
+            # CP-SAT can only add plans: the polish has most of its share
+            taken = sum(share for _, share, _ in searches)
+            polish_share = max(polish_share, 1.0 - taken - _UNPROVEN_CP_SAT_SHARE)
         searches.append((allowed, polish_share, True))
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
@@ -1001,6 +1030,8 @@ def solve(
                 improved = improve_schedule(
                     instance,
                     heuristic_schedule if polish else start_schedule,
+                    # the search across the AUVs: odd chains from the best plan
+                    odd_start=heuristic_schedule if index > 0 and not polish else None,
                     allowed=search_allowed,
                     seed=seed,
                     iterations=_IMPROVE_MAX_ITERATIONS,
@@ -1031,9 +1062,6 @@ def solve(
 
     cp_status: str | None = None
     cp_bound = Fraction(0)
-    # CP-SAT's route model has no pure navigations: its optimum, bound and
-    # infeasibility hold under the domain only when they cannot help
-    beyond_cp = navigation_gain(instance) or fill_gain(instance)
     # Export and check of the final plan follow CP-SAT; keep time for them so
     # the whole solve stays within ``time_limit`` (less once the check's
     # problem is parsed).

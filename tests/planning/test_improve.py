@@ -575,6 +575,54 @@ def test_a_descent_beside_a_search_is_never_worse_and_reproducible(single: Case)
     _assert_valid(single, two)
 
 
+def test_the_odd_chains_start_from_odd_start(demo: Case, monkeypatch: pytest.MonkeyPatch) -> None:
+    starts: dict[int, object] = {}
+
+    class Spy:
+        def __init__(self, index: int, arguments: dict[str, object]) -> None:
+            starts[index] = (arguments["routes"], arguments["start_makespan"])
+
+        def done(self) -> bool:
+            return True
+
+        def outcome(self) -> object:
+            raise RuntimeError("not run")
+
+        def close(self) -> None:
+            pass
+
+    better = improve_schedule(
+        demo.instance, demo.start, allowed=demo.joint, seed=0, iterations=30
+    ).schedule
+    monkeypatch.setattr(improve_module, "_ChainProcess", Spy)
+    improve_schedule(
+        demo.instance, demo.start, allowed=demo.joint, seed=0, iterations=5, workers=4,
+        odd_start=better,
+    )  # fmt: skip
+    names = [a.name for a in demo.instance.auvs]
+    first = {a: tuple(demo.start.routes.get(a, ())) for a in names}
+    odd = {a: tuple(better.routes.get(a, ())) for a in names}
+    odd_ms = int(export_schedule(demo.instance, better).makespan * 1000)
+    assert starts[1] == starts[3] == (odd, odd_ms)
+    assert starts[2][0] == first
+
+
+def test_an_odd_chain_that_keeps_its_start_returns_it(demo: Case) -> None:
+    """A chain from ``odd_start`` that finds nothing better hands back its own
+    start, not ``schedule``: the result is never worse than either start."""
+    better = improve_schedule(demo.instance, demo.start, allowed=demo.joint, seed=0, iterations=60)
+    assert better.makespan < better.start_makespan
+    # a target every start meets: no chain takes an iteration
+    result = improve_schedule(
+        demo.instance, demo.start, allowed=demo.joint, seed=0, iterations=50, workers=2,
+        odd_start=better.schedule, params=ImproveParameters(target=1e9),
+    )  # fmt: skip
+    assert result.chains == 2 and result.iterations == 0 and result.chain == 1
+    assert result.makespan == better.makespan < result.start_makespan
+    assert export_schedule(demo.instance, result.schedule).makespan == result.makespan
+    assert coverage_problems(demo.instance, result.schedule) == []
+
+
 def test_the_descent_tries_the_route_that_ends_last_first(
     demo: Case, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -12,9 +12,11 @@ import importlib
 from typing import Any
 
 import pytest
+from missions import line_mission
 
 from cpfleet import solve
 from cpfleet.planning.allocation import allocate
+from cpfleet.planning.diagnosis import fill_gain, navigation_gain
 from cpfleet.planning.export import export_schedule
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import compile_instance
@@ -207,3 +209,34 @@ def test_under_the_ceiling_a_slow_search_leaves_the_later_one_its_share(
     assert across.iterations > 0
     assert polish.iterations == 0
     assert result.plan_valid is True
+
+
+@pytest.mark.parametrize(
+    ("data_goal", "polish_share"),
+    [(False, 0.20), (True, 0.35)],
+    ids=["cp-sat-proves", "fills-may-help"],
+)
+def test_the_polish_has_cp_sat_share_where_cp_sat_cannot_prove(
+    monkeypatch: pytest.MonkeyPatch, data_goal: bool, polish_share: float
+) -> None:
+    # one dock, distances their own closure: pure navigations cannot help; with
+    # a data goal a take may top the store up before the send, which CP-SAT's
+    # model has not, so CP-SAT can only add plans and keeps 0.05 of the seconds
+    monkeypatch.setattr(importlib.import_module("cpfleet.budget"), "time", _FrozenTime())
+    pipeline = importlib.import_module("cpfleet.pipeline")
+    works: list[int] = []
+    real = pipeline.improve_schedule
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        works.append(kwargs["params"].max_work)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "improve_schedule", spy)
+    mission = line_mission(image_capacity=6, data_goal=data_goal)
+    instance = compile_instance(mission, "domain")
+    assert navigation_gain(instance) is None
+    assert (fill_gain(instance) is not None) is data_goal
+    result = solve(mission, time_limit=6, seed=0, workers=1, energy_model="domain")
+    assert result.plan_valid is True
+    search, polish = works
+    assert polish / search == pytest.approx(polish_share / pipeline._IMPROVE_SHARE, rel=1e-4)

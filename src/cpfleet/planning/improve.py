@@ -173,9 +173,12 @@ where the route passes the TC, but the programme with them is slower per
 visit order; measured on the paper's cells (30 s, 2 workers), fills in every
 chain gave one-AUV plans up to 5.6 % shorter but several multi-AUV plans up
 to 7 % longer, where fills in chain 1 only leave chain 0's plan as the
-floor.  The best chain wins, ties going to the
-lowest chain index, so the result depends only on the schedule, seed, budget
-and ``workers``.  A process starts by importing cpfleet and compiling the
+floor.  With ``odd_start`` the odd chains also start from another schedule
+(the pipeline's search across the AUVs: chain 0 from the constructive plan,
+chain 1 from the best plan so far); with ``descent_share=1`` only chain 0
+descends and the others search (see "Descent").  The best chain wins, ties
+going to the lowest chain index, so the result depends only on the
+schedules, seed, budget and ``workers``.  A process starts by importing cpfleet and compiling the
 mission again (a :class:`~cpfleet.planning.instance.PlanningInstance` does
 not pickle; the mission is passed by its fields), about 0.4 s on a 2-core
 machine, so more workers pay off only for budgets of seconds.
@@ -367,7 +370,8 @@ class ImproveResult:
     makespan
         Its exported makespan (seconds).
     start_makespan
-        The start schedule's exported makespan.
+        The start schedule's exported makespan (``schedule``'s; with
+        ``odd_start`` the odd chains' start may be shorter).
     iterations
         Iterations done (of the winning chain).
     evaluations
@@ -383,7 +387,8 @@ class ImproveResult:
         ``"local-search"``), of the winning chain: counts over all its
         rounds, the weight at the end of its last round.
     trace
-        ``(iteration, best makespan)`` at the start and at every new best.
+        ``(iteration, best makespan)`` at the winning chain's start and at
+        every new best.
     chain, chains
         The winning chain and how many ran to the end.
     rounds
@@ -1744,13 +1749,15 @@ def _run_chains(
     workers: int,
     should_stop: Callable[[], bool] | None,
     on_best: Callable[[int, int], None] | None = None,
+    odd_start: tuple[dict[str, tuple[Step, ...]], int] | None = None,
 ) -> tuple[list[_ChainOutcome], list[str]]:
     """Chain 0 in this process (it reports its new bests to ``on_best``), the
     others in ``workers - 1`` processes; every chain stops when ``should_stop``
     returns true.  The odd chains plan with fills; with ``descent_share=1``
     (the descent alone) only chain 0 descends, the others run the
-    destroy-repair search from the same start in the same work.  The outcomes
-    of the chains that ran (chain 0 first), and why any other failed."""
+    destroy-repair search from the same start in the same work.  With
+    ``odd_start`` (routes, makespan) the odd chains start from it.  The
+    outcomes of the chains that ran (chain 0 first), and why any other failed."""
     arguments = {
         "mission": _mission_fields(instance.mission),
         "routes": routes,
@@ -1768,6 +1775,8 @@ def _run_chains(
             chain_params = params
             if i % 2 == 1:
                 chain_params = replace(chain_params, fills=True)
+                if odd_start is not None:
+                    chain["routes"], chain["start_makespan"] = odd_start
             if params.descent_share >= 1:
                 # the descent draws nothing at random, so another would repeat
                 # chain 0's: the other chains search from the same start instead
@@ -1797,11 +1806,15 @@ def _run_chains(
                     child.stop()
             time.sleep(0.02)
         failures: list[str] = []
-        for child in children:
+        for i, child in enumerate(children, start=1):
             try:
-                outcomes.append(child.outcome())
+                outcome = child.outcome()
             except RuntimeError as exc:
                 failures.append(str(exc))
+                continue
+            if odd_start is not None and i % 2 == 1 and outcome.routes is None:
+                outcome = replace(outcome, routes=odd_start[0])  # its start is its best
+            outcomes.append(outcome)
         return outcomes, failures
     finally:  # e.g. KeyboardInterrupt: the children end at once
         for child in children:
@@ -1811,6 +1824,14 @@ def _run_chains(
 # ---------------------------------------------------------------------------
 # entry point
 # ---------------------------------------------------------------------------
+
+
+def _start_of(
+    instance: PlanningInstance, schedule: Schedule, names: Sequence[str]
+) -> tuple[dict[str, tuple[Step, ...]], Fraction]:
+    """A chain's start: ``schedule``'s routes per AUV and its exported makespan."""
+    makespan = export_schedule(instance, schedule).makespan
+    return {a: tuple(schedule.routes.get(a, ())) for a in names}, makespan
 
 
 def improve_schedule(
@@ -1824,6 +1845,7 @@ def improve_schedule(
     should_stop: Callable[[], bool] | None = None,
     params: ImproveParameters | None = None,
     progress: Callable[[int, Fraction], None] | None = None,
+    odd_start: Schedule | None = None,
 ) -> ImproveResult:
     """Improve ``schedule`` by adaptive large-neighbourhood search (see the module docstring).
 
@@ -1855,6 +1877,10 @@ def improve_schedule(
         Called with ``(iteration, makespan)`` at every new best of the chain
         (chain 0, which runs in this process; the others report at the end).
         The makespan is the search's exact replica of the export's.
+    odd_start
+        A complete schedule the odd chains start from instead of ``schedule``
+        (e.g. the best plan so far, while chain 0 searches from another
+        start); with one worker it is not used.
 
     Returns
     -------
@@ -1874,11 +1900,9 @@ def improve_schedule(
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers!r}")
     params = params if params is not None else ImproveParameters()
-    start_export = export_schedule(instance, schedule)
-    start_makespan = start_export.makespan
-    start_ms = int(start_makespan / _GRID)
     names = [a.name for a in instance.auvs]
-    routes = {a: tuple(schedule.routes.get(a, ())) for a in names}
+    routes, start_makespan = _start_of(instance, schedule, names)
+    start_ms = int(start_makespan / _GRID)
     allowed_t = None if allowed is None else {a: tuple(sorted(g)) for a, g in allowed.items()}
 
     report = None
@@ -1888,6 +1912,10 @@ def improve_schedule(
         def report(iteration: int, makespan_ms: int) -> None:
             callback(iteration, Fraction(makespan_ms) * _GRID)
 
+    odd = None
+    if odd_start is not None and workers > 1:
+        odd_routes, odd_makespan = _start_of(instance, odd_start, names)
+        odd = (odd_routes, int(odd_makespan / _GRID))
     if workers == 1 or iterations == 0:
         outcomes = [
             _run_rounds(
@@ -1907,6 +1935,7 @@ def improve_schedule(
             workers,
             should_stop,
             report,
+            odd,
         )
     winner = min(range(len(outcomes)), key=lambda i: (outcomes[i].makespan, i))
     outcome = outcomes[winner]
