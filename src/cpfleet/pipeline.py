@@ -987,8 +987,9 @@ def solve(
     # amount of work (reproducible), stopped early only at the deadline.
     # In joint mode a search within the goal allocation comes first, from the
     # same start: the one ga mode runs, so that joint mode keeps its plan;
-    # then one across the AUVs in its own, smaller share, unless no group
-    # may move (one AUV): it would repeat the first, and the polish and
+    # then one across the AUVs in its own, smaller share (its odd chains from
+    # the best plan so far, its even ones from the same start), unless no
+    # group may move (one AUV): it would repeat the first, and the polish and
     # CP-SAT keep ga mode's shares.
     searched = 0.0  # the shares of the planned seconds the searches were given
     # CP-SAT's route model has no pure navigations nor fills: its optimum,
