@@ -1,8 +1,10 @@
-"""Small hand-made missions and validity assertions shared by the planning tests."""
+"""Small hand-made missions, validity assertions and spies shared by the planning tests."""
 
 from __future__ import annotations
 
 from pathlib import Path
+
+import pytest
 
 from cpfleet.checker import check_plan
 from cpfleet.mission import (
@@ -18,6 +20,7 @@ from cpfleet.mission import (
 )
 from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.plan.timed_plan import TimedPlan
+from cpfleet.planning import improve as improve_module
 from cpfleet.resources import domain_path
 from cpfleet.val import val_check_plan
 
@@ -92,3 +95,29 @@ def assert_valid_published(mission: Mission, plan: TimedPlan, reference: Path) -
     assert result.valid, result.report(5)
     verdict = val_check_plan(domain.read_text(), problem, plan.to_text(3))
     assert verdict.valid, verdict.reason
+
+
+def spy_chain_processes(monkeypatch: pytest.MonkeyPatch) -> dict[int, dict[str, object]]:
+    """Replace the improvement search's chain processes by spies that run nothing.
+
+    Returns the arguments each chain ``i >= 1`` was started with, by ``i``,
+    filled in as :func:`~cpfleet.planning.improve.improve_schedule` starts them;
+    every spied chain then fails, so the search's result is chain 0's.
+    """
+    started: dict[int, dict[str, object]] = {}
+
+    class Spy:
+        def __init__(self, index: int, arguments: dict[str, object]) -> None:
+            started[index] = arguments
+
+        def done(self) -> bool:
+            return True
+
+        def outcome(self) -> object:
+            raise RuntimeError("not run")
+
+        def close(self) -> None:
+            pass
+
+    monkeypatch.setattr(improve_module, "_ChainProcess", Spy)
+    return started

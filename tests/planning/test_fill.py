@@ -13,11 +13,10 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from missions import assert_valid_cpfleet, line_mission
+from missions import assert_valid_cpfleet, line_mission, spy_chain_processes
 
 from cpfleet import simulate, solve
 from cpfleet.mission import Goal, GoalKind
-from cpfleet.planning import improve as improve_module
 from cpfleet.planning.diagnosis import diagnose, fill_gain
 from cpfleet.planning.export import schedule_to_plan
 from cpfleet.planning.heuristic import RoutePlanner, construct_schedule
@@ -186,27 +185,15 @@ def test_a_planner_with_fills_finds_no_longer_a_route() -> None:
 
 
 def test_the_odd_chains_of_the_search_plan_with_fills(monkeypatch: pytest.MonkeyPatch) -> None:
-    seen: dict[int, bool] = {}
-
-    class Spy:
-        def __init__(self, index: int, arguments: dict[str, object]) -> None:
-            params = arguments["params"]
-            assert isinstance(params, ImproveParameters)
-            seen[index] = params.fills
-
-        def done(self) -> bool:
-            return True
-
-        def outcome(self) -> object:
-            raise RuntimeError("not run")
-
-        def close(self) -> None:
-            pass
-
-    monkeypatch.setattr(improve_module, "_ChainProcess", Spy)
+    started = spy_chain_processes(monkeypatch)
     inst = compile_instance(load_preset("problem_1", robots=1))
     start = construct_schedule(inst, {"rexrov1": [g.index for g in inst.groups]}).schedule
     result = improve_schedule(inst, start, seed=0, iterations=5, workers=4)
+    seen = {}
+    for i, arguments in started.items():
+        params = arguments["params"]
+        assert isinstance(params, ImproveParameters)
+        seen[i] = params.fills
     assert seen == {1: True, 2: False, 3: True}
     assert result.chains == 1  # the spies ran nothing: chain 0 alone, without fills
 

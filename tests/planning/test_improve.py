@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from missions import spy_chain_processes
 
 from cpfleet.checker import check_plan
 from cpfleet.pddl.problem_writer import problem_to_pddl
@@ -527,29 +528,17 @@ def test_beside_a_pure_descent_the_other_chains_search(
 ) -> None:
     """``descent_share=1`` with several workers: chain 0 descends, the others run
     the destroy-repair search (the odd ones with fills), not a second descent."""
-    seen: dict[int, tuple[float, bool]] = {}
-
-    class Spy:
-        def __init__(self, index: int, arguments: dict[str, object]) -> None:
-            params = arguments["params"]
-            assert isinstance(params, ImproveParameters)
-            seen[index] = (params.descent_share, params.fills)
-
-        def done(self) -> bool:
-            return True
-
-        def outcome(self) -> object:
-            raise RuntimeError("not run")
-
-        def close(self) -> None:
-            pass
-
-    monkeypatch.setattr(improve_module, "_ChainProcess", Spy)
+    started = spy_chain_processes(monkeypatch)
     params = ImproveParameters(max_work=20_000, descent_share=1.0)
     result = improve_schedule(
         single.instance, single.start, allowed=single.allocation.allowed(), seed=0,
         iterations=10**6, workers=3, params=params,
     )  # fmt: skip
+    seen = {}
+    for i, arguments in started.items():
+        chain_params = arguments["params"]
+        assert isinstance(chain_params, ImproveParameters)
+        seen[i] = (chain_params.descent_share, chain_params.fills)
     assert seen == {1: (0.0, True), 2: (0.0, False)}
     assert result.chains == 1 and result.iterations == 0  # chain 0: the descent alone
 
@@ -576,25 +565,10 @@ def test_a_descent_beside_a_search_is_never_worse_and_reproducible(single: Case)
 
 
 def test_the_odd_chains_start_from_odd_start(demo: Case, monkeypatch: pytest.MonkeyPatch) -> None:
-    starts: dict[int, object] = {}
-
-    class Spy:
-        def __init__(self, index: int, arguments: dict[str, object]) -> None:
-            starts[index] = (arguments["routes"], arguments["start_makespan"])
-
-        def done(self) -> bool:
-            return True
-
-        def outcome(self) -> object:
-            raise RuntimeError("not run")
-
-        def close(self) -> None:
-            pass
-
     better = improve_schedule(
         demo.instance, demo.start, allowed=demo.joint, seed=0, iterations=30
     ).schedule
-    monkeypatch.setattr(improve_module, "_ChainProcess", Spy)
+    started = spy_chain_processes(monkeypatch)
     improve_schedule(
         demo.instance, demo.start, allowed=demo.joint, seed=0, iterations=5, workers=4,
         odd_start=better,
@@ -603,6 +577,7 @@ def test_the_odd_chains_start_from_odd_start(demo: Case, monkeypatch: pytest.Mon
     first = {a: tuple(demo.start.routes.get(a, ())) for a in names}
     odd = {a: tuple(better.routes.get(a, ())) for a in names}
     odd_ms = int(export_schedule(demo.instance, better).makespan * 1000)
+    starts = {i: (a["routes"], a["start_makespan"]) for i, a in started.items()}
     assert starts[1] == starts[3] == (odd, odd_ms)
     assert starts[2][0] == first
 
