@@ -456,8 +456,12 @@ _IMPROVE_SECONDS_PER_WORK = 1.5e-5
 #: Work of an improvement search below which it runs one chain whatever
 #: ``workers`` says: each further chain is a fresh process that takes about
 #: 0.4 s to start (importing cpfleet, compiling the mission) on a 2-core
-#: machine, a fifth of a 2 s share.
-_CHAIN_MIN_WORK = math.floor(2.0 / _IMPROVE_SECONDS_PER_WORK)
+#: machine, beside the first chain's work.  1 s against 2 s on the 12 paper
+#: cells with 2 and 3 AUVs in ``joint`` mode (30 s, 2 workers, seed 0, no
+#: ceiling), whose polish (0.05 of the seconds) then gets its second chain:
+#: never longer, shorter in 2 (problem_1 with 2 AUVs 12 186 -> 11 968 s,
+#: problem_4 with 3 AUVs 15 079 -> 15 005).
+_CHAIN_MIN_WORK = math.floor(1.0 / _IMPROVE_SECONDS_PER_WORK)
 
 #: Iterations of one improvement search at most (its work budget ends it first).
 _IMPROVE_MAX_ITERATIONS = 10**7
@@ -737,7 +741,7 @@ def solve(
     workers
         Independent chains of the improvement stage (the first in this
         process, each other in a process of its own; one chain when a
-        search's share is under 2 s), and CP-SAT's workers when not
+        search's share is under 1 s), and CP-SAT's workers when not
         ``deterministic`` (default: the machine's cores, at most 2).  The plan
         depends on it: the same seed with another ``workers`` may give
         another plan.
