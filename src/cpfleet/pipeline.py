@@ -13,6 +13,10 @@ fixes each stage's work from the time limit and the mission alone:
    reported so, with the reason, without searching;
 3. :func:`~cpfleet.planning.allocation.allocate` (the GA step);
 4. :func:`~cpfleet.planning.heuristic.construct_schedule`: a first valid plan;
+   a second allocation, with the runs to the transmission centre in its
+   workload estimate, replaces the first when its constructed plan is
+   shorter and the routing relaxation's bound within it lower
+   (:func:`_second_allocation`);
    then the bound: :func:`simple_lower_bound` and the routing relaxation
    (:mod:`cpfleet.solvers.ortools.relaxation`, a deterministic search), so
    that the next stage aims at it and the bound is known from here on;
@@ -90,11 +94,13 @@ from cpfleet.planning.instance import (
     StepKind,
     check_energy_options,
     compile_instance,
+    least_sends,
 )
 from cpfleet.planning.routes import coverage_problems, evaluate_route
 from cpfleet.planning.schedule import Schedule
 from cpfleet.result import ProgressEvent, Result, Status, TracePoint, visits_of
 from cpfleet.solvers.ortools import solve_cp
+from cpfleet.solvers.ortools.relaxation import RelaxationBound
 from cpfleet.solvers.ortools.solve import RELAXATION_MAX, RELAXATION_SHARE, allowed_relaxation
 from cpfleet.stopping import StopRequest, active_request, stop_on_signals, stop_requested
 from cpfleet.vocabulary import TICKS_PER_SECOND
@@ -258,9 +264,6 @@ def simple_lower_bound(
             best = min(best, reach / mission.auv(auv).speed * taf + d)
         if math.isfinite(best):
             terms.append(best)
-
-    def least_sends(level: int, units: int, capacity: int) -> int:
-        return max(0, -(-(level + units) // max(capacity, 1)) - 1)
 
     def stations(auv: str, groups: list[int]) -> float:
         # sends forced by the stores, and a navigation into the TC per run of them
@@ -612,6 +615,46 @@ def _heuristic_candidates(
     return out
 
 
+def _second_allocation(
+    instance: PlanningInstance,
+    seed: int,
+    allocation: Allocation,
+    found: list[_Candidate],
+    remaining: Callable[[], float],
+    relax: Callable[[Mapping[str, Collection[int]]], RelaxationBound | None],
+) -> list[_Candidate]:
+    """``found``, or the plans from a second allocation first when it is better at both ends.
+
+    The second allocation estimates the workloads with the runs to the
+    transmission centre the stores force (``allocate(...,
+    transmissions=True)``).  Its constructed plan is an upper bound on what
+    the search within it reaches, the routing relaxation's bound within its
+    assignment a lower bound: it is taken only when both are below the first
+    allocation's.  Measured (30 s, 2 workers, seed 0, no ceiling): taken on
+    the shorter construction alone, problem_6 with 2 AUVs in ``ga`` mode went
+    25 378 -> 24 877 s but problem_3 with 2 AUVs 16 845 -> 17 768 (its bound
+    within the allocation 16 220 -> 17 051); on the lower bound alone, a
+    generated mission of 6 AUVs in 8 regions went 8 876 -> 9 349 s.
+    """
+    second = allocate(instance, seed=seed, transmissions=True)
+    if _as_sets(second.groups) == _as_sets(allocation.groups):
+        return found
+    other = _heuristic_candidates(instance, second.groups, None, remaining, [])
+    if not other:
+        return found
+    first_best = min(found, key=lambda c: c.makespan)
+    second_best = min(other, key=lambda c: c.makespan)
+    if second_best.makespan >= first_best.makespan:
+        return found
+    first_bound = relax(first_best.assignment)
+    second_bound = relax(second_best.assignment)
+    if first_bound is None or second_bound is None:
+        return found
+    if second_bound.makespan >= first_bound.makespan:
+        return found
+    return [*other, *found]
+
+
 # ---------------------------------------------------------------------------
 # ga mode's fallback to joint mode
 # ---------------------------------------------------------------------------
@@ -943,11 +986,29 @@ def solve(
     candidates: list[tuple[Fraction, str, Schedule, Export]] = []
     first_solution: float | None = None
     heuristic_schedule: Schedule | None = None
-    found = _heuristic_candidates(
-        instance, allocation.groups, hint, budget.until(budget.share(_HEURISTIC_SHARE)), reasons
-    )
+    heuristic_left = budget.until(budget.share(_HEURISTIC_SHARE))
+    found = _heuristic_candidates(instance, allocation.groups, hint, heuristic_left, reasons)
+    relaxation_limit = min(RELAXATION_SHARE * _RELAXATION_BASE * planned, RELAXATION_MAX)
+    # the routing relaxation's bounds computed so far, by the groups allowed
+    relaxations: dict[tuple[tuple[str, frozenset[int]], ...], RelaxationBound | None] = {}
+
+    def relax(groups: Mapping[str, Collection[int]]) -> RelaxationBound | None:
+        key = tuple(sorted(_as_sets(groups).items()))
+        if key not in relaxations:
+            relaxations[key] = allowed_relaxation(
+                instance, groups, time_limit=relaxation_limit, seed=seed
+            )
+        return relaxations[key]
+
+    # a second allocation, its workloads estimated with the runs to the
+    # transmission centre the stores force: it replaces the first only when
+    # it is better at both ends, a shorter constructed plan and a lower bound
+    # within its assignment (either alone misleads, see _second_allocation)
     if found:
         first_solution = elapsed()
+    if found and "bound" in stages and heuristic_left() > 0 and not stop_requested():
+        found = _second_allocation(instance, seed, allocation, found, heuristic_left, relax)
+    if found:
         candidates.extend((c.makespan, "heuristic", c.schedule, c.export) for c in found)
         best_found = min(found, key=lambda c: c.makespan)
         heuristic_schedule = best_found.schedule
@@ -979,10 +1040,9 @@ def solve(
 
     # bound: the routing relaxation, a deterministic search, before the
     # improvement stage so that its target is the stronger bound
-    relaxation_limit = min(RELAXATION_SHARE * _RELAXATION_BASE * planned, RELAXATION_MAX)
     relaxation = None
     if "bound" in stages and not stop_requested() and instance.group_count:
-        relaxation = allowed_relaxation(instance, allowed, time_limit=relaxation_limit, seed=seed)
+        relaxation = relax(allowed)
         if relaxation is not None and relaxation.makespan > bound:
             bound = relaxation.makespan
             report("bound", None, float(bound))

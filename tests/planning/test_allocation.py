@@ -67,3 +67,36 @@ def test_three_regions_three_robots_one_region_each() -> None:
     for gs in alloc.groups.values():
         regions = {m.waypoint(inst.groups[g].waypoint).region for g in gs}
         assert len(regions) == 1
+
+
+def test_the_workload_estimate_may_count_the_runs_the_stores_force() -> None:
+    from cpfleet.planning.allocation import estimate_workload
+
+    m = load_preset("problem_2", 1)
+    inst = compile_instance(m)
+    groups = [g.index for g in inst.groups]
+    v = m.auv("rexrov1")
+    c = m.constants
+    options = [o for g in groups if (o := inst.option("rexrov1", g)) is not None]
+    images = sum(o.image_units for o in options)
+    samples = sum(o.sample_units for o in options)
+    sends = [max(0, -(-(images - v.image_capacity) // v.image_capacity)),
+             max(0, -(-(samples - v.sample_capacity) // v.sample_capacity))]  # fmt: skip
+    assert max(sends) >= 1  # the case the estimate is about
+    xy = [(m.waypoint(inst.groups[g].waypoint).x, m.waypoint(inst.groups[g].waypoint).y)
+          for g in groups]  # fmt: skip
+    tc = m.waypoint(inst.transmission_centre)
+    centre = (sum(x for x, _ in xy) / len(xy), sum(y for _, y in xy) / len(xy))
+    d_tc = ((centre[0] - tc.x) ** 2 + (centre[1] - tc.y) ** 2) ** 0.5
+    plain = estimate_workload(inst, "rexrov1", groups)
+    with_runs = estimate_workload(inst, "rexrov1", groups, transmissions=True)
+    # the round trips and the sends, and refuels never fewer for the energy they use
+    extra = 2 * max(sends) * d_tc / v.speed * c.time_addition_factor + sum(sends) * c.send_duration
+    assert with_runs >= plain + extra - 1e-6
+    # groups that collect nothing force no run
+    quiet = [g for g in groups if (o := inst.option("rexrov1", g)) is not None
+             and not o.image_units and not o.sample_units]  # fmt: skip
+    assert quiet
+    assert estimate_workload(inst, "rexrov1", quiet, transmissions=True) == estimate_workload(
+        inst, "rexrov1", quiet
+    )

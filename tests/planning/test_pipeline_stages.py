@@ -9,6 +9,7 @@ bound the stages, as on an idle machine; no test asserts a wall-clock time.
 from __future__ import annotations
 
 import importlib
+from fractions import Fraction
 from typing import Any
 
 import pytest
@@ -143,6 +144,35 @@ def test_stages_choose_the_search_stages() -> None:
         solve(mission, time_limit=1, stages=("lns",))
     with pytest.raises(CpfleetInputError, match="stages: a collection"):
         solve(mission, time_limit=1, stages="bound")
+
+
+def _constructed(mission: Any) -> dict[bool, tuple[Fraction, dict[str, set[int]]]]:
+    """The constructed plan's makespan and assignment from each allocation
+    (workloads estimated without and with the runs to the TC)."""
+    inst = compile_instance(mission, energy_model="domain")
+    made = {}
+    for runs in (False, True):
+        groups = allocate(inst, seed=0, transmissions=runs).groups
+        plan = construct_schedule(inst, groups, time_limit=5).schedule
+        made[runs] = (export_schedule(inst, plan).makespan, {a: set(g) for a, g in groups.items()})
+    return made
+
+
+@pytest.mark.parametrize(("problem", "second"), [("problem_6", True), ("problem_2", False)])
+def test_a_second_allocation_is_taken_when_better_at_both_ends(problem: str, second: bool) -> None:
+    # with 2 AUVs both second allocations construct shorter plans; problem_6's
+    # also has the lower bound within it and is taken, problem_2's has the
+    # higher one (ga mode then ended 1.6 % longer from it) and is not
+    mission = load_preset(problem, 2)
+    made = _constructed(mission)
+    assert made[True][0] < made[False][0]  # the case this test is about
+    result = solve(
+        mission, time_limit=10, seed=0, workers=1, stages=("bound",), energy_model="domain"
+    )
+    assert result.solver == "heuristic" and result.plan_valid is True
+    assert result.makespan_exact == made[second][0]
+    assert result.allocation is not None
+    assert {a: set(g) for a, g in result.allocation.groups.items()} == made[second][1]
 
 
 def test_joint_mode_is_never_worse_than_ga_mode(monkeypatch: pytest.MonkeyPatch) -> None:

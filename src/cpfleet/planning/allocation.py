@@ -20,7 +20,9 @@
    the largest workload it can share (2-means split).
 5. **Balance**: groups move from the AUV with the largest estimated workload
    (visit durations + a nearest-neighbour tour + refuel stops from the energy
-   used) to another capable AUV while that lowers the largest workload.
+   used; with ``transmissions``, the runs to the transmission centre that the
+   stores force too) to another capable AUV while that lowers the largest
+   workload.
 6. **A store to send**: a data goal needs a send, and a send an exactly full
    store (filled by the visits or topped up by extra takes).  When no AUV
    that may act at the transmission centre can fill its image or sample
@@ -45,7 +47,7 @@ from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 from sklearn.cluster import KMeans
 
-from cpfleet.planning.instance import PlanningInstance
+from cpfleet.planning.instance import PlanningInstance, least_sends
 
 __all__ = ["Allocation", "allocate", "estimate_workload"]
 
@@ -121,17 +123,25 @@ def _kmeans(points: NDArray[np.float64], k: int, seed: int) -> NDArray[np.int64]
     return labels
 
 
-def estimate_workload(instance: PlanningInstance, auv: str, groups: list[int]) -> float:
+def estimate_workload(
+    instance: PlanningInstance, auv: str, groups: list[int], *, transmissions: bool = False
+) -> float:
     """Rough duration (s) of ``auv`` doing ``groups`` alone.
 
-    .. math:: W = \\sum_g \\text{duration}_g + \\frac{L\\,\\tau}{v}
+    .. math:: W = \\sum_g \\text{duration}_g + \\frac{(L + 2 N d_{tc})\\,\\tau}{v}
+              + S\\,t_{send}
               + \\left\\lfloor \\frac{E}{C} \\right\\rfloor t_{refuel}
 
     where ``L`` is the length of a nearest-neighbour tour from the AUV's start
     over the groups' waypoints (coordinates), ``tau`` the time-addition factor,
-    ``v`` the speed, ``E`` the energy the tour and visits use, ``C`` the
-    usable battery (capacity minus the navigation reserve) and ``t_refuel``
-    the recharge time plus the undocking.
+    ``v`` the speed, ``E`` the energy the tour, the runs to the transmission
+    centre and the visits use, ``C`` the usable battery (capacity minus the
+    navigation reserve) and ``t_refuel`` the recharge time plus the
+    undocking.  With ``transmissions`` the stores force ``S`` sends, ``ceil((l_0 + U - C_s) /
+    C_s)^+`` of each kind (a store of capacity ``C_s`` starting at ``l_0``
+    that collects ``U`` units), in ``N`` runs to the transmission centre (the
+    larger of the two counts), each a round trip from the groups' centre at
+    ``d_tc`` from it; without, ``N = S = 0``.
     """
     if not groups:
         return 0.0
@@ -150,12 +160,27 @@ def estimate_workload(instance: PlanningInstance, auv: str, groups: list[int]) -
         left[i] = False
         here = pts[i]
     work = 0.0
-    energy = length * v.consumption_rate
+    units = [0, 0]
     for g in groups:
         o = instance.option(auv, g)
         if o is not None:
             work += float(o.duration)
-            energy += float(o.energy_used)
+            units[0] += o.image_units
+            units[1] += o.sample_units
+    # the runs to the transmission centre the stores force
+    sends = [
+        least_sends(v.initial_image_data, units[0], v.image_capacity),
+        least_sends(v.initial_sample_data, units[1], v.sample_capacity),
+    ]
+    runs = max(sends) if transmissions else 0
+    tc = instance.transmission_centre
+    if runs and tc is not None:
+        length += 2 * runs * float(np.hypot(*(pts.mean(axis=0) - np.array(_xy(instance, tc)))))
+        work += sum(sends) * c.send_duration
+    energy = length * v.consumption_rate + (sum(sends) * c.send_energy if runs else 0.0)
+    energy += sum(
+        float(o.energy_used) for g in groups if (o := instance.option(auv, g)) is not None
+    )
     travel = length / v.speed * c.time_addition_factor
     usable = max(v.energy_capacity - c.navigation_reserve, 1e-9)
     refuels = math.floor(max(energy - (v.energy - c.navigation_reserve), 0.0) / usable + 0.999)
@@ -163,7 +188,9 @@ def estimate_workload(instance: PlanningInstance, auv: str, groups: list[int]) -
     return work + travel + refuels * refuel_time
 
 
-def allocate(instance: PlanningInstance, *, seed: int = 0, balance: bool = True) -> Allocation:
+def allocate(
+    instance: PlanningInstance, *, seed: int = 0, balance: bool = True, transmissions: bool = False
+) -> Allocation:
     """Allocate the visit groups of ``instance`` to its AUVs (see the module docstring).
 
     Parameters
@@ -174,6 +201,9 @@ def allocate(instance: PlanningInstance, *, seed: int = 0, balance: bool = True)
         ``random_state`` of k-means.
     balance
         Run the balancing step (5).
+    transmissions
+        Estimate the workloads of steps 4 and 5 with the runs to the
+        transmission centre the stores force (:func:`estimate_workload`).
 
     Returns
     -------
@@ -218,16 +248,18 @@ def allocate(instance: PlanningInstance, *, seed: int = 0, balance: bool = True)
         _assign_subclusters(instance, list(capable), gs, result, seed)
 
     # step 4: no idle AUV while some workload can be shared
-    _feed_idle(instance, result, seed)
+    _feed_idle(instance, result, seed, transmissions)
 
     # step 5: balance the estimated workloads
     if balance and len(usable) > 1:
-        _balance(instance, result)
+        _balance(instance, result, transmissions)
 
     # step 6: some AUV able to send can fill a store
     _fill_a_store(instance, result)
 
-    workloads = {a: estimate_workload(instance, a, result[a]) for a in names}
+    workloads = {
+        a: estimate_workload(instance, a, result[a], transmissions=transmissions) for a in names
+    }
     return Allocation({a: tuple(sorted(result[a])) for a in names}, unassigned, workloads)
 
 
@@ -261,7 +293,9 @@ def _assign_subclusters(
         result[capable[int(i)]].extend(g for g, lab in zip(groups, labels, strict=True) if lab == c)
 
 
-def _feed_idle(instance: PlanningInstance, result: dict[str, list[int]], seed: int) -> None:
+def _feed_idle(
+    instance: PlanningInstance, result: dict[str, list[int]], seed: int, transmissions: bool
+) -> None:
     while True:
         fed = False
         for idle in [a for a, gs in result.items() if not gs]:
@@ -270,7 +304,7 @@ def _feed_idle(instance: PlanningInstance, result: dict[str, list[int]], seed: i
                 shareable = [g for g in gs if instance.option(idle, g) is not None]
                 if len(shareable) < 2:
                     continue
-                load = estimate_workload(instance, donor, gs)
+                load = estimate_workload(instance, donor, gs, transmissions=transmissions)
                 if best is None or load > best[0]:
                     best = (load, donor, shareable)
             if best is None:
@@ -395,8 +429,11 @@ def _fill_a_store(instance: PlanningInstance, result: dict[str, list[int]]) -> N
     result[auv].extend(moved)
 
 
-def _balance(instance: PlanningInstance, result: dict[str, list[int]]) -> None:
-    loads = {a: estimate_workload(instance, a, gs) for a, gs in result.items()}
+def _balance(instance: PlanningInstance, result: dict[str, list[int]], transmissions: bool) -> None:
+    def estimate(auv: str, groups: list[int]) -> float:
+        return estimate_workload(instance, auv, groups, transmissions=transmissions)
+
+    loads = {a: estimate(a, gs) for a, gs in result.items()}
     for _ in range(_BALANCE_ROUNDS):
         worst = max(loads, key=lambda a: (loads[a], a))
         if len(result[worst]) <= 1:
@@ -419,8 +456,8 @@ def _balance(instance: PlanningInstance, result: dict[str, list[int]]) -> None:
             )
             for g in movable[:6]:
                 rest = [x for x in result[worst] if x != g]
-                w_from = estimate_workload(instance, worst, rest)
-                w_to = estimate_workload(instance, other, [*result[other], g])
+                w_from = estimate(worst, rest)
+                w_to = estimate(other, [*result[other], g])
                 new_max = max(w_from, w_to)
                 if new_max < loads[worst] - 1e-6 and (best is None or new_max < best[0]):
                     best = (new_max, g, other, w_from, w_to)

@@ -108,6 +108,7 @@ __all__ = [
     "VisitOption",
     "check_energy_options",
     "compile_instance",
+    "least_sends",
 ]
 
 
@@ -968,6 +969,18 @@ def check_energy_options(
         )
     assert isinstance(energy_margin, int | float | Fraction)
     return model, to_fraction(energy_margin)
+
+
+def least_sends(initial: int, units: int, capacity: int) -> int:
+    """Sends a store needs at least: ``ceil((initial + units - capacity) / capacity)^+``.
+
+    A send needs the store exactly full and empties it, and the store may end
+    full, so a store of ``capacity`` starting at ``initial`` that collects
+    ``units`` is sent at least this often (0 for a store of no capacity).
+    """
+    if capacity <= 0:
+        return 0
+    return max(0, -(-(initial + units - capacity) // capacity))
 
 
 def compile_instance(

@@ -165,7 +165,7 @@ from functools import partial
 import numpy as np
 from ortools.sat.python import cp_model
 
-from cpfleet.planning.instance import PlanningInstance, VisitOption
+from cpfleet.planning.instance import PlanningInstance, VisitOption, least_sends
 from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.vocabulary import to_fraction
 
@@ -185,13 +185,6 @@ __all__ = [
 
 #: Walk lengths are bounded in integer centimetres (each leg rounded down).
 _CM = 100
-
-
-def least_sends(initial: int, units: int, capacity: int) -> int:
-    """Sends a store needs at least: ``ceil((initial + units - capacity) / capacity)^+``."""
-    if capacity <= 0:
-        return 0
-    return max(0, -(-(initial + units - capacity) // capacity))
 
 
 def metric_closure(instance: PlanningInstance) -> tuple[dict[str, int], np.ndarray]:
