@@ -13,10 +13,10 @@ fixes each stage's work from the time limit and the mission alone:
    reported so, with the reason, without searching;
 3. :func:`~cpfleet.planning.allocation.allocate` (the GA step);
 4. :func:`~cpfleet.planning.heuristic.construct_schedule`: a first valid plan;
-   a second allocation, with the runs to the transmission centre in its
-   workload estimate, replaces the first when its constructed plan is
-   shorter and the routing relaxation's bound within it lower
-   (:func:`_second_allocation`);
+   further allocations (the runs to the transmission centre in the
+   workload estimate, the mission's regions) replace it when their
+   constructed plan is shorter and the routing relaxation's bound within
+   them lower (:func:`_further_allocations`);
    then the bound: :func:`simple_lower_bound` and the routing relaxation
    (:mod:`cpfleet.solvers.ortools.relaxation`, a deterministic search), so
    that the next stage aims at it and the bound is known from here on;
@@ -29,7 +29,8 @@ fixes each stage's work from the time limit and the mission alone:
    first the search ``ga`` mode runs (within the goal
    allocation, from the same start), then one across the AUVs for
    :data:`_JOINT_IMPROVE_SHARE` of the seconds (its odd chains from the best
-   plan so far, the others from the start), so that ``joint`` mode keeps
+   plan so far, the others from the first allocation's constructed plan,
+   :func:`_search_start`), so that ``joint`` mode keeps
    ``ga`` mode's improved plan; then the polish, a relocation descent
    from the best plan so far (:data:`_POLISH_SHARE`, with a search across
    the AUVs :data:`_JOINT_POLISH_SHARE`; where CP-SAT's proofs do not hold
@@ -485,6 +486,20 @@ def _as_sets(allowed: Mapping[str, Collection[int]]) -> dict[str, frozenset[int]
     return {a: frozenset(g) for a, g in allowed.items() if g}
 
 
+def _search_start(
+    polish: bool, index: int, best: Schedule, start: Schedule, first: Schedule | None
+) -> Schedule:
+    """Where an improvement search starts (its even chains): the polish from the
+    best plan so far, the search across the AUVs (``index > 0``) from the first
+    allocation's constructed plan, the search within the allocation from the
+    constructed plan (the allocation taken's)."""
+    if polish:
+        return best
+    if index > 0 and first is not None:
+        return first
+    return start
+
+
 def improve_work(seconds: float) -> int:
     r"""An improvement search's work budget for ``seconds`` of its share.
 
@@ -615,7 +630,14 @@ def _heuristic_candidates(
     return out
 
 
-def _second_allocation(
+#: A further allocation must construct a plan this much shorter (relative) than
+#: the one it would replace: constructed plans lie 20 to 50 % above the searched
+#: ones, and on the paper's missions with 3 AUVs the allocations by regions
+#: differ from k-means' by a group or two, constructing within 0.05 %.
+_ALLOCATION_MARGIN = Fraction(1, 200)
+
+
+def _further_allocations(
     instance: PlanningInstance,
     seed: int,
     allocation: Allocation,
@@ -623,36 +645,49 @@ def _second_allocation(
     remaining: Callable[[], float],
     relax: Callable[[Mapping[str, Collection[int]]], RelaxationBound | None],
 ) -> list[_Candidate]:
-    """``found``, or the plans from a second allocation first when it is better at both ends.
+    """``found``, or the plans of a further allocation first when it is better at both ends.
 
-    The second allocation estimates the workloads with the runs to the
-    transmission centre the stores force (``allocate(...,
-    transmissions=True)``).  Its constructed plan is an upper bound on what
-    the search within it reaches, the routing relaxation's bound within its
-    assignment a lower bound: it is taken only when both are below the first
-    allocation's.  Measured (30 s, 2 workers, seed 0, no ceiling): taken on
+    The further allocations, in this order: with the runs to the
+    transmission centre the stores force in the workload estimate
+    (``allocate(..., transmissions=True)``), by the mission's regions
+    (``by_regions=True``), and by the regions with the runs.  A constructed
+    plan is an upper bound on what the search within its allocation
+    reaches, the routing relaxation's bound within its assignment a lower
+    bound: an allocation replaces the best so far only when both are below
+    that one's, its plan by :data:`_ALLOCATION_MARGIN` at least.  Measured
+    (30 s, 2 workers, seed 0, no ceiling): with the first alone and taken on
     the shorter construction alone, problem_6 with 2 AUVs in ``ga`` mode went
     25 378 -> 24 877 s but problem_3 with 2 AUVs 16 845 -> 17 768 (its bound
     within the allocation 16 220 -> 17 051); on the lower bound alone, a
-    generated mission of 6 AUVs in 8 regions went 8 876 -> 9 349 s.
+    generated mission of 6 AUVs in 8 regions went 8 876 -> 9 349 s.  With all
+    three, on that mission the allocation by regions is taken (constructed
+    5 965 s, bound 5 964) and ``ga`` mode ends at 5 965 s; on 8 generated
+    missions of 2 to 8 AUVs ``ga`` mode is shorter in 6 (by up to 33 %) and
+    the same in 2, and on the 36 paper cells the same but for problem_6 with
+    2 AUVs (above).
     """
-    second = allocate(instance, seed=seed, transmissions=True)
-    if _as_sets(second.groups) == _as_sets(allocation.groups):
-        return found
-    other = _heuristic_candidates(instance, second.groups, None, remaining, [])
-    if not other:
-        return found
-    first_best = min(found, key=lambda c: c.makespan)
-    second_best = min(other, key=lambda c: c.makespan)
-    if second_best.makespan >= first_best.makespan:
-        return found
-    first_bound = relax(first_best.assignment)
-    second_bound = relax(second_best.assignment)
-    if first_bound is None or second_bound is None:
-        return found
-    if second_bound.makespan >= first_bound.makespan:
-        return found
-    return [*other, *found]
+    best_plans = found
+    best = min(found, key=lambda c: c.makespan)
+    seen = [_as_sets(allocation.groups)]
+    for options in ({"transmissions": True}, {"by_regions": True},
+                    {"by_regions": True, "transmissions": True}):  # fmt: skip
+        if remaining() <= 0 or stop_requested():
+            break
+        further = allocate(instance, seed=seed, **options)
+        if _as_sets(further.groups) in seen:
+            continue
+        seen.append(_as_sets(further.groups))
+        plans = _heuristic_candidates(instance, further.groups, None, remaining, [])
+        if not plans:
+            continue
+        shortest = min(plans, key=lambda c: c.makespan)
+        if shortest.makespan >= best.makespan * (1 - _ALLOCATION_MARGIN) or remaining() <= 0:
+            continue
+        bound, its_bound = relax(best.assignment), relax(shortest.assignment)
+        if bound is None or its_bound is None or its_bound.makespan >= bound.makespan:
+            continue
+        best_plans, best = plans, shortest
+    return best_plans if best_plans is found else [*best_plans, *found]
 
 
 # ---------------------------------------------------------------------------
@@ -1000,14 +1035,18 @@ def solve(
             )
         return relaxations[key]
 
-    # a second allocation, its workloads estimated with the runs to the
-    # transmission centre the stores force: it replaces the first only when
-    # it is better at both ends, a shorter constructed plan and a lower bound
-    # within its assignment (either alone misleads, see _second_allocation)
+    # further allocations (the runs to the transmission centre in the
+    # workload estimate, the mission's regions): one replaces the best so far
+    # only when it is better at both ends, a shorter constructed plan and a
+    # lower bound within its assignment (either alone misleads, see
+    # _further_allocations)
+    # the first allocation's constructed plan: the search across the AUVs
+    # starts its even chains from it (see below)
+    first_construct = min(found, key=lambda c: c.makespan).schedule if found else None
     if found:
         first_solution = elapsed()
     if found and "bound" in stages and heuristic_left() > 0 and not stop_requested():
-        found = _second_allocation(instance, seed, allocation, found, heuristic_left, relax)
+        found = _further_allocations(instance, seed, allocation, found, heuristic_left, relax)
     if found:
         candidates.extend((c.makespan, "heuristic", c.schedule, c.export) for c in found)
         best_found = min(found, key=lambda c: c.makespan)
@@ -1094,7 +1133,9 @@ def solve(
             try:
                 improved = improve_schedule(
                     instance,
-                    heuristic_schedule if polish else start_schedule,
+                    _search_start(
+                        polish, index, heuristic_schedule, start_schedule, first_construct
+                    ),
                     # the search across the AUVs: odd chains from the best plan
                     odd_start=heuristic_schedule if index > 0 and not polish else None,
                     allowed=search_allowed,

@@ -100,3 +100,27 @@ def test_the_workload_estimate_may_count_the_runs_the_stores_force() -> None:
     assert estimate_workload(inst, "rexrov1", quiet, transmissions=True) == estimate_workload(
         inst, "rexrov1", quiet
     )
+
+
+def test_by_regions_each_region_goes_to_one_auv_largest_first() -> None:
+    from cpfleet.scenarios import generate
+
+    m = generate(regions=6, robots=4, seed=4)
+    inst = compile_instance(m)
+    alloc = allocate(inst, by_regions=True, balance=False)
+    seen = sorted(g for gs in alloc.groups.values() for g in gs)
+    assert seen == [g.index for g in inst.groups]
+    owners: dict[str, set[str]] = {}
+    for auv, gs in alloc.groups.items():
+        for g in gs:
+            owners.setdefault(str(m.waypoint(inst.groups[g].waypoint).region), set()).add(auv)
+    assert len(owners) == 6 and all(len(a) == 1 for a in owners.values())
+    # six regions on four AUVs: two AUVs take a second region, none a third
+    counts = sorted(sum(1 for a in owners.values() if auv in a) for auv in alloc.groups)
+    assert counts == [1, 1, 2, 2]
+
+
+def test_by_regions_without_regions_is_the_k_means_allocation() -> None:
+    inst = compile_instance(line_mission(auvs=2))
+    assert all(inst.mission.waypoint(g.waypoint).region is None for g in inst.groups)
+    assert allocate(inst, by_regions=True).groups == allocate(inst).groups

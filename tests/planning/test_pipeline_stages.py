@@ -21,7 +21,7 @@ from cpfleet.planning.diagnosis import fill_gain, navigation_gain
 from cpfleet.planning.export import export_schedule
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import compile_instance
-from cpfleet.scenarios import load_preset
+from cpfleet.scenarios import generate, load_preset
 
 
 class _FrozenTime:
@@ -146,33 +146,53 @@ def test_stages_choose_the_search_stages() -> None:
         solve(mission, time_limit=1, stages="bound")
 
 
-def _constructed(mission: Any) -> dict[bool, tuple[Fraction, dict[str, set[int]]]]:
-    """The constructed plan's makespan and assignment from each allocation
-    (workloads estimated without and with the runs to the TC)."""
-    inst = compile_instance(mission, energy_model="domain")
+_FURTHER = {
+    "k-means": {},
+    "runs": {"transmissions": True},
+    "regions": {"by_regions": True},
+    "regions and runs": {"by_regions": True, "transmissions": True},
+}
+
+
+def _constructed(
+    mission: Any, energy_model: str
+) -> dict[str, tuple[Fraction, dict[str, set[int]]]]:
+    """The constructed plan's makespan and assignment from each allocation."""
+    inst = compile_instance(mission, energy_model=energy_model)
     made = {}
-    for runs in (False, True):
-        groups = allocate(inst, seed=0, transmissions=runs).groups
+    for name, options in _FURTHER.items():
+        groups = allocate(inst, seed=0, **options).groups
         plan = construct_schedule(inst, groups, time_limit=5).schedule
-        made[runs] = (export_schedule(inst, plan).makespan, {a: set(g) for a, g in groups.items()})
+        made[name] = (export_schedule(inst, plan).makespan, {a: set(g) for a, g in groups.items()})
     return made
 
 
-@pytest.mark.parametrize(("problem", "second"), [("problem_6", True), ("problem_2", False)])
-def test_a_second_allocation_is_taken_when_better_at_both_ends(problem: str, second: bool) -> None:
-    # with 2 AUVs both second allocations construct shorter plans; problem_6's
-    # also has the lower bound within it and is taken, problem_2's has the
-    # higher one (ga mode then ended 1.6 % longer from it) and is not
-    mission = load_preset(problem, 2)
-    made = _constructed(mission)
-    assert made[True][0] < made[False][0]  # the case this test is about
+@pytest.mark.parametrize(
+    ("mission", "energy_model", "taken"),
+    [
+        (load_preset("problem_6", 2), "domain", "runs"),
+        (load_preset("problem_2", 2), "domain", "k-means"),
+        (generate(regions=6, robots=4, seed=4), "safe", "regions"),
+    ],
+    ids=["problem_6 2 AUVs", "problem_2 2 AUVs", "4 AUVs in 6 regions"],
+)
+def test_a_further_allocation_is_taken_when_better_at_both_ends(
+    mission: Any, energy_model: str, taken: str
+) -> None:
+    # problem_6's allocation with the runs constructs a shorter plan and has
+    # the lower bound within it: taken; problem_2's constructs shorter plans
+    # (with the runs, and by regions with the runs) but has higher bounds
+    # (ga mode ended 1.6 % longer from the first): not taken; the generated
+    # mission's allocation by regions is shorter at both ends
+    made = _constructed(mission, energy_model)
+    assert min(made[name][0] for name in made) < made["k-means"][0]  # the case it is about
     result = solve(
-        mission, time_limit=10, seed=0, workers=1, stages=("bound",), energy_model="domain"
+        mission, time_limit=10, seed=0, workers=1, stages=("bound",), energy_model=energy_model
     )
     assert result.solver == "heuristic" and result.plan_valid is True
-    assert result.makespan_exact == made[second][0]
+    assert result.makespan_exact == made[taken][0]
     assert result.allocation is not None
-    assert {a: set(g) for a, g in result.allocation.groups.items()} == made[second][1]
+    assert {a: set(g) for a, g in result.allocation.groups.items()} == made[taken][1]
 
 
 def test_joint_mode_is_never_worse_than_ga_mode(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -270,3 +290,19 @@ def test_the_polish_has_cp_sat_share_where_cp_sat_cannot_prove(
     assert result.plan_valid is True
     search, polish = works
     assert polish / search == pytest.approx(polish_share / pipeline._IMPROVE_SHARE, rel=1e-4)
+
+
+def test_each_search_starts_where_it_should() -> None:
+    import copy
+
+    from cpfleet.pipeline import _search_start
+
+    inst = compile_instance(line_mission(auvs=2))
+    plan = construct_schedule(inst, allocate(inst).groups, time_limit=5).schedule
+    best, start, first = plan, copy.copy(plan), copy.copy(plan)
+    # the polish from the best plan so far, the search across the AUVs from
+    # the first allocation's constructed plan, the search within from the start
+    assert _search_start(True, 1, best, start, first) is best
+    assert _search_start(False, 1, best, start, first) is first
+    assert _search_start(False, 0, best, start, first) is start
+    assert _search_start(False, 1, best, start, None) is start

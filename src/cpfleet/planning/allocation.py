@@ -11,6 +11,12 @@
    (:func:`scipy.optimize.linear_sum_assignment`) whose cost is the distance
    from the AUV's start to the region's centre plus a large penalty per group
    of the region the AUV cannot perform.
+
+   With ``by_regions`` (and a region on every group's waypoint) steps 1 and
+   2 take the mission's own regions instead, largest first, each to the AUV
+   that can perform most of it and whose estimated workload it raises the
+   least (a bin-packing rule: an AUV may take several regions, and a region
+   is never split here).
 3. **Capability condition**: the groups an AUV cannot perform (capability,
    ``rexrov_can_act``, undefined capture fluent) are clustered again over the
    AUVs that can (k-means with ``k`` = the number of capable AUVs) and assigned
@@ -189,7 +195,12 @@ def estimate_workload(
 
 
 def allocate(
-    instance: PlanningInstance, *, seed: int = 0, balance: bool = True, transmissions: bool = False
+    instance: PlanningInstance,
+    *,
+    seed: int = 0,
+    balance: bool = True,
+    transmissions: bool = False,
+    by_regions: bool = False,
 ) -> Allocation:
     """Allocate the visit groups of ``instance`` to its AUVs (see the module docstring).
 
@@ -202,8 +213,12 @@ def allocate(
     balance
         Run the balancing step (5).
     transmissions
-        Estimate the workloads of steps 4 and 5 with the runs to the
-        transmission centre the stores force (:func:`estimate_workload`).
+        Estimate the workloads with the runs to the transmission centre the
+        stores force (:func:`estimate_workload`).
+    by_regions
+        Steps 1 and 2 from the mission's regions instead (see
+        :func:`_regions_to_auvs`), when every group's waypoint has one;
+        otherwise as without.
 
     Returns
     -------
@@ -218,27 +233,11 @@ def allocate(
         return Allocation({a: () for a in names}, unassigned, dict.fromkeys(names, 0.0))
 
     usable = [a for a in names if any(instance.option(a, g) is not None for g in assignable)]
-    points = np.array([_xy(instance, instance.groups[g].waypoint) for g in assignable])
-    labels = _kmeans(points, len(usable), seed)
-    clusters = sorted(set(int(x) for x in labels))
-    members = {
-        c: [g for g, lab in zip(assignable, labels, strict=True) if lab == c] for c in clusters
-    }
-
-    # step 2: regions to AUVs by minimum cost
-    cost = np.zeros((len(usable), len(clusters)))
-    for i, auv in enumerate(usable):
-        start = np.array(_xy(instance, instance.mission.auv(auv).start))
-        for j, c in enumerate(clusters):
-            centre = points[labels == c].mean(axis=0)
-            missing = sum(1 for g in members[c] if instance.option(auv, g) is None)
-            cost[i, j] = float(np.hypot(*(centre - start))) + _PENALTY * missing
-    rows, cols = linear_sum_assignment(cost)
-    orphans: list[int] = []
-    for i, j in zip(rows, cols, strict=True):
-        auv = usable[int(i)]
-        for g in members[clusters[int(j)]]:
-            (result[auv] if instance.option(auv, g) is not None else orphans).append(g)
+    regions = _mission_regions(instance, assignable) if by_regions else None
+    if regions is not None:
+        orphans = _regions_to_auvs(instance, usable, regions, result, transmissions)
+    else:
+        orphans = _clusters_to_auvs(instance, usable, assignable, result, seed)
 
     # step 3: capability condition, re-cluster the orphans over the capable AUVs
     by_candidates: dict[tuple[str, ...], list[int]] = {}
@@ -261,6 +260,92 @@ def allocate(
         a: estimate_workload(instance, a, result[a], transmissions=transmissions) for a in names
     }
     return Allocation({a: tuple(sorted(result[a])) for a in names}, unassigned, workloads)
+
+
+def _clusters_to_auvs(
+    instance: PlanningInstance,
+    usable: list[str],
+    assignable: list[int],
+    result: dict[str, list[int]],
+    seed: int,
+) -> list[int]:
+    """Steps 1 and 2: k-means regions to AUVs by minimum cost; returns the orphans
+    (groups of a region that its AUV cannot perform)."""
+    points = np.array([_xy(instance, instance.groups[g].waypoint) for g in assignable])
+    labels = _kmeans(points, len(usable), seed)
+    clusters = sorted(set(int(x) for x in labels))
+    members = {
+        c: [g for g, lab in zip(assignable, labels, strict=True) if lab == c] for c in clusters
+    }
+    cost = np.zeros((len(usable), len(clusters)))
+    for i, auv in enumerate(usable):
+        start = np.array(_xy(instance, instance.mission.auv(auv).start))
+        for j, c in enumerate(clusters):
+            centre = points[labels == c].mean(axis=0)
+            missing = sum(1 for g in members[c] if instance.option(auv, g) is None)
+            cost[i, j] = float(np.hypot(*(centre - start))) + _PENALTY * missing
+    rows, cols = linear_sum_assignment(cost)
+    orphans: list[int] = []
+    for i, j in zip(rows, cols, strict=True):
+        auv = usable[int(i)]
+        for g in members[clusters[int(j)]]:
+            (result[auv] if instance.option(auv, g) is not None else orphans).append(g)
+    return orphans
+
+
+def _mission_regions(instance: PlanningInstance, groups: list[int]) -> list[list[int]] | None:
+    """``groups`` by the region of their waypoint (in region order); ``None`` when
+    some waypoint has no region."""
+    by: dict[str, list[int]] = {}
+    for g in groups:
+        region = instance.mission.waypoint(instance.groups[g].waypoint).region
+        if region is None:
+            return None
+        by.setdefault(str(region), []).append(g)
+    return [by[r] for r in sorted(by)]
+
+
+def _regions_to_auvs(
+    instance: PlanningInstance,
+    usable: list[str],
+    regions: list[list[int]],
+    result: dict[str, list[int]],
+    transmissions: bool,
+) -> list[int]:
+    """Steps 1 and 2 by the mission's regions, largest first (a bin-packing rule).
+
+    Regions go in decreasing order of the least estimated workload any AUV
+    would have doing one alone, each to the AUV that can perform the most of
+    its groups and, among those, whose estimated workload with it is the
+    least (:func:`estimate_workload`, its current groups and the region's),
+    so that an AUV takes a second region only where that keeps the largest
+    workload down.  Returns the orphans (groups its AUV cannot perform).
+    """
+
+    def able(auv: str, groups: list[int]) -> list[int]:
+        return [g for g in groups if instance.option(auv, g) is not None]
+
+    def estimate(auv: str, groups: list[int]) -> float:
+        return estimate_workload(instance, auv, groups, transmissions=transmissions)
+
+    order = sorted(
+        range(len(regions)),
+        key=lambda r: -min(estimate(a, able(a, regions[r])) for a in usable),
+    )
+    orphans: list[int] = []
+    for r in order:
+        auv = min(
+            usable,
+            key=lambda a: (
+                -len(able(a, regions[r])),
+                estimate(a, [*result[a], *able(a, regions[r])]),
+                a,
+            ),
+        )
+        mine = able(auv, regions[r])
+        result[auv].extend(mine)
+        orphans.extend(g for g in regions[r] if g not in mine)
+    return orphans
 
 
 def _centre(instance: PlanningInstance, auv: str, groups: list[int]) -> NDArray[np.float64]:
