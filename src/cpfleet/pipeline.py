@@ -1035,16 +1035,16 @@ def solve(
             )
         return relaxations[key]
 
-    # further allocations (the runs to the transmission centre in the
-    # workload estimate, the mission's regions): one replaces the best so far
-    # only when it is better at both ends, a shorter constructed plan and a
-    # lower bound within its assignment (either alone misleads, see
-    # _further_allocations)
     # the first allocation's constructed plan: the search across the AUVs
     # starts its even chains from it (see below)
     first_construct = min(found, key=lambda c: c.makespan).schedule if found else None
     if found:
         first_solution = elapsed()
+    # further allocations (the runs to the transmission centre in the
+    # workload estimate, the mission's regions): one replaces the best so far
+    # only when it is better at both ends, a shorter constructed plan and a
+    # lower bound within its assignment (either alone misleads, see
+    # _further_allocations)
     if found and "bound" in stages and heuristic_left() > 0 and not stop_requested():
         found = _further_allocations(instance, seed, allocation, found, heuristic_left, relax)
     if found:
@@ -1091,7 +1091,8 @@ def solve(
     # In joint mode a search within the goal allocation comes first, from the
     # same start: the one ga mode runs, so that joint mode keeps its plan;
     # then one across the AUVs in its own, smaller share (its odd chains from
-    # the best plan so far, its even ones from the same start), unless no
+    # the best plan so far, its even ones from the first allocation's
+    # constructed plan: _search_start), unless no
     # group may move (one AUV): it would repeat the first, and the polish and
     # CP-SAT keep ga mode's shares.
     searched = 0.0  # the shares of the planned seconds the searches were given

@@ -165,28 +165,26 @@ def estimate_workload(
         length += float(d[i])
         left[i] = False
         here = pts[i]
-    work = 0.0
-    units = [0, 0]
-    for g in groups:
-        o = instance.option(auv, g)
-        if o is not None:
-            work += float(o.duration)
-            units[0] += o.image_units
-            units[1] += o.sample_units
-    # the runs to the transmission centre the stores force
-    sends = [
-        least_sends(v.initial_image_data, units[0], v.image_capacity),
-        least_sends(v.initial_sample_data, units[1], v.sample_capacity),
-    ]
-    runs = max(sends) if transmissions else 0
+    options = [o for g in groups if (o := instance.option(auv, g)) is not None]
+    work = sum(float(o.duration) for o in options)
+    send_drain = 0.0
     tc = instance.transmission_centre
-    if runs and tc is not None:
-        length += 2 * runs * float(np.hypot(*(pts.mean(axis=0) - np.array(_xy(instance, tc)))))
-        work += sum(sends) * c.send_duration
-    energy = length * v.consumption_rate + (sum(sends) * c.send_energy if runs else 0.0)
-    energy += sum(
-        float(o.energy_used) for g in groups if (o := instance.option(auv, g)) is not None
-    )
+    if transmissions and tc is not None:
+        # the runs to the transmission centre the stores force
+        images = sum(o.image_units for o in options)
+        samples = sum(o.sample_units for o in options)
+        sends = (
+            least_sends(v.initial_image_data, images, v.image_capacity),
+            least_sends(v.initial_sample_data, samples, v.sample_capacity),
+        )
+        if runs := max(sends):
+            centre = pts.mean(axis=0) - np.array(_xy(instance, tc))
+            length += 2 * runs * float(np.hypot(*centre))
+            work += sum(sends) * c.send_duration
+            send_drain = sum(sends) * c.send_energy
+    energy = length * v.consumption_rate + send_drain
+    for o in options:
+        energy += float(o.energy_used)
     travel = length / v.speed * c.time_addition_factor
     usable = max(v.energy_capacity - c.navigation_reserve, 1e-9)
     refuels = math.floor(max(energy - (v.energy - c.navigation_reserve), 0.0) / usable + 0.999)
@@ -322,29 +320,23 @@ def _regions_to_auvs(
     workload down.  Returns the orphans (groups its AUV cannot perform).
     """
 
-    def able(auv: str, groups: list[int]) -> list[int]:
-        return [g for g in groups if instance.option(auv, g) is not None]
-
     def estimate(auv: str, groups: list[int]) -> float:
         return estimate_workload(instance, auv, groups, transmissions=transmissions)
 
-    order = sorted(
-        range(len(regions)),
-        key=lambda r: -min(estimate(a, able(a, regions[r])) for a in usable),
-    )
+    able = {
+        (a, r): [g for g in groups if instance.option(a, g) is not None]
+        for a in usable
+        for r, groups in enumerate(regions)
+    }
+    order = sorted(range(len(regions)), key=lambda r: -min(estimate(a, able[a, r]) for a in usable))
     orphans: list[int] = []
     for r in order:
         auv = min(
             usable,
-            key=lambda a: (
-                -len(able(a, regions[r])),
-                estimate(a, [*result[a], *able(a, regions[r])]),
-                a,
-            ),
+            key=lambda a: (-len(able[a, r]), estimate(a, [*result[a], *able[a, r]]), a),
         )
-        mine = able(auv, regions[r])
-        result[auv].extend(mine)
-        orphans.extend(g for g in regions[r] if g not in mine)
+        result[auv].extend(able[auv, r])
+        orphans.extend(g for g in regions[r] if g not in able[auv, r])
     return orphans
 
 
