@@ -9,7 +9,9 @@ With ``--hog N`` it first starts N busy processes (killed at the end), the
 load of a shared machine.  ``--paper-cells`` runs three of the paper's cells
 at 30 s instead (problem_1 with 2 AUVs in ga mode, problem_3 with 3 in ga mode,
 problem_6 with 3 in joint mode) and prints each plan's makespan too, so that a
-run beside the hog can be compared with an idle one.
+run beside the hog can be compared with an idle one.  The last column names the
+stages the ceiling cut short (the report's ``clock_cuts``): a run without any
+did the work its limit sized, and gives the idle run's plan.
 
     python benchmarks/time_limit.py [--hog 2] [--repeat 2] [--paper-cells]
 """
@@ -64,9 +66,9 @@ def main() -> None:
         print(f"busy processes beside the runs: {args.hog}")
         print(
             "| case | limit s | process s | solve_seconds | overrun s | allowed s | ok "
-            "| makespan s |"
+            "| makespan s | cut by the ceiling |"
         )
-        print("|---|---|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|")
         cases = _paper_cells() if args.paper_cells else _cases(folder)
         for name, mission, limit in cases:
             for _ in range(args.repeat):
@@ -82,12 +84,13 @@ def main() -> None:
                 data = json.loads(report.read_text(encoding="utf-8"))
                 seconds = data["solve_seconds"]
                 makespan = data.get("makespan")
+                cut = ", ".join(data.get("clock_cuts") or ()) or "-"
                 allowed = max(0.1 * limit, 1.0)
                 over = seconds - limit
                 print(
                     f"| {name} | {limit:.0f} | {process:.2f} | {seconds:.2f} | "
                     f"{over:+.2f} | {allowed:.1f} | {'yes' if over <= allowed else 'NO'} | "
-                    f"{makespan if makespan is None else f'{makespan:.3f}'} |"
+                    f"{makespan if makespan is None else f'{makespan:.3f}'} | {cut} |"
                 )
 
 

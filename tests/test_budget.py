@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import pytest
 from ortools.sat.python import cp_model
@@ -162,3 +163,63 @@ def test_a_deterministic_search_ends_by_its_work_before_its_backstop() -> None:
     assert solver.parameters.num_workers == 1
     assert solver.parameters.max_deterministic_time == 1.5
     assert solver.parameters.max_time_in_seconds == BACKSTOP_FACTOR * 1.5 + 1
+
+
+def test_a_search_its_deadline_ends_is_counted_as_cut() -> None:
+    # the deadline (0.3 s away) ends a search whose own budget is 100 s: a cut
+    for deterministic in (False, True):
+        request = StopRequest()
+        request.set_deadline(time.perf_counter() + 0.3, time.perf_counter)
+        solver = new_solver(100.0, seed=0, workers=1, deterministic=deterministic)
+        with stop_on_signals(request):
+            run_solver(solver, _busy_model())
+        assert request.cuts == 1
+    # a search whose own (deterministic) budget ends first is not one
+    request = StopRequest()
+    request.set_deadline(time.perf_counter() + 60.0, time.perf_counter)
+    solver = new_solver(0.05, seed=0, workers=1, deterministic=True)
+    with stop_on_signals(request):
+        run_solver(solver, _busy_model())
+    assert request.cuts == 0
+    # nor is a search a signal stopped (the solve is then interrupted)
+    request = StopRequest()
+    request.set_deadline(time.perf_counter() + 0.3, time.perf_counter)
+    request.set()
+    with stop_on_signals(request):
+        run_solver(new_solver(100.0, seed=0, workers=1), _busy_model())
+    assert request.cuts == 0
+
+
+def test_a_solve_reports_the_stages_its_ceiling_cut(validate_binary: Path) -> None:
+    from cpfleet import Result, solve
+    from cpfleet.pddl.problem_writer import problem_to_pddl
+    from cpfleet.resources import domain_path
+    from cpfleet.scenarios import load_preset
+    from cpfleet.val import val_check_plan
+
+    # 9.5 of the 10 s went before the call: the search deadline has passed, so
+    # the construction runs out at once and no later stage runs
+    result = solve(
+        load_preset("demo"), time_limit=10, seed=0, workers=1, started=time.perf_counter() - 9.5
+    )
+    assert result.plan is not None and result.plan_valid is True
+    assert result.clock_cuts == ("heuristic", "bound", "improve", "cp-sat")
+    assert "cut       the time limit cut heuristic, bound, improve, cp-sat short" in (
+        result.summary()
+    )
+    again = Result.from_dict(result.to_dict())
+    assert again.clock_cuts == result.clock_cuts
+    # the plan file says so in its header, and VAL reads past it
+    assert result.header()[-1].startswith("the time limit cut heuristic, bound, improve")
+    assert f"; {result.header()[-1]}" in result.plan_text()
+    verdict = val_check_plan(
+        domain_path().read_text(encoding="utf-8"),
+        problem_to_pddl(load_preset("demo")),
+        result.plan_text(),
+    )
+    assert verdict.valid, verdict.reason
+    # without a ceiling the clock cuts nothing
+    free = solve(load_preset("demo"), time_limit=2, seed=0, workers=1, ceiling=False)
+    assert free.clock_cuts == ()
+    assert "cut " not in free.summary()
+    assert Result.from_dict({**free.to_dict(), "clock_cuts": None}).clock_cuts == ()

@@ -585,6 +585,7 @@ def _heuristic_candidates(
     hint: TimedPlan | Schedule | None,
     remaining: Callable[[], float],
     reasons: list[str],
+    cuts: list[str] | None = None,
 ) -> list[_Candidate]:
     """The heuristic's complete schedules: the hint as it is, hinted, and from ``allocation``.
 
@@ -593,7 +594,8 @@ def _heuristic_candidates(
     visit orders start a construction over the hint's assignment (groups it
     lacks go where ``allocation`` puts them).  The plain construction from
     ``allocation`` follows while ``remaining()`` seconds are left (always
-    without a hint).  Failures are appended to ``reasons``.
+    without a hint).  Failures are appended to ``reasons``, and
+    ``"heuristic"`` to ``cuts`` when a construction ran out of those seconds.
     """
     out: list[_Candidate] = []
     if hint is not None:
@@ -608,6 +610,8 @@ def _heuristic_candidates(
                 time_limit=max(0.0, remaining()),
                 orders=hinted.allocation(),
             )
+            if found.budget_exhausted and cuts is not None:
+                cuts.append("heuristic")
             candidate = _complete(instance, found.schedule, True)
             if candidate is not None:
                 out.append(candidate)
@@ -617,6 +621,8 @@ def _heuristic_candidates(
             return out
     try:
         found = construct_schedule(instance, allocation, time_limit=max(0.0, remaining()))
+        if found.budget_exhausted and cuts is not None:
+            cuts.append("heuristic")
         problems = coverage_problems(instance, found.schedule)
         if problems:
             raise ScheduleError("; ".join(problems))
@@ -644,6 +650,7 @@ def _further_allocations(
     found: list[_Candidate],
     remaining: Callable[[], float],
     relax: Callable[[Mapping[str, Collection[int]]], RelaxationBound | None],
+    cuts: list[str],
 ) -> list[_Candidate]:
     """``found``, or the plans of a further allocation first when it is better at both ends.
 
@@ -664,7 +671,8 @@ def _further_allocations(
     5 965 s, bound 5 964) and ``ga`` mode ends at 5 965 s; on 8 generated
     missions of 2 to 8 AUVs ``ga`` mode is shorter in 6 (by up to 33 %) and
     the same in 2, and on the 36 paper cells the same but for problem_6 with
-    2 AUVs (above).
+    2 AUVs (above).  When the heuristic's seconds run out before the
+    allocations are through, ``"heuristic"`` is appended to ``cuts``.
     """
     best_plans = found
     best = min(found, key=lambda c: c.makespan)
@@ -672,16 +680,20 @@ def _further_allocations(
     for options in ({"transmissions": True}, {"by_regions": True},
                     {"by_regions": True, "transmissions": True}):  # fmt: skip
         if remaining() <= 0 or stop_requested():
+            cuts.append("heuristic")
             break
         further = allocate(instance, seed=seed, **options)
         if _as_sets(further.groups) in seen:
             continue
         seen.append(_as_sets(further.groups))
-        plans = _heuristic_candidates(instance, further.groups, None, remaining, [])
+        plans = _heuristic_candidates(instance, further.groups, None, remaining, [], cuts)
         if not plans:
             continue
         shortest = min(plans, key=lambda c: c.makespan)
-        if shortest.makespan >= best.makespan * (1 - _ALLOCATION_MARGIN) or remaining() <= 0:
+        if shortest.makespan >= best.makespan * (1 - _ALLOCATION_MARGIN):
+            continue
+        if remaining() <= 0:
+            cuts.append("heuristic")
             continue
         bound, its_bound = relax(best.assignment), relax(shortest.assignment)
         if bound is None or its_bound is None or its_bound.makespan >= bound.makespan:
@@ -829,7 +841,8 @@ def solve(
         iterations, CP-SAT's deterministic time on one worker), so two runs
         with the same seed give the same plan on an idle machine.  The
         wall-clock limit stays a ceiling: on a loaded machine a stage may be
-        cut short by it, and the plan may then differ.  ``False``: CP-SAT
+        cut short by it, and the plan may then differ (the result's
+        :attr:`~cpfleet.result.Result.clock_cuts` names such stages).  ``False``: CP-SAT
         runs ``workers`` workers for the seconds left, which is not
         reproducible.
     progress
@@ -1021,8 +1034,16 @@ def solve(
     candidates: list[tuple[Fraction, str, Schedule, Export]] = []
     first_solution: float | None = None
     heuristic_schedule: Schedule | None = None
+    # the stages the ceiling cut short or kept from running (a signal's stop
+    # is not the clock's): their results depend on the machine's speed and load
+    cuts: list[str] = []
+
+    def clock_cut(stage: str) -> None:
+        if not budget.request.is_set:
+            cuts.append(stage)
+
     heuristic_left = budget.until(budget.share(_HEURISTIC_SHARE))
-    found = _heuristic_candidates(instance, allocation.groups, hint, heuristic_left, reasons)
+    found = _heuristic_candidates(instance, allocation.groups, hint, heuristic_left, reasons, cuts)
     relaxation_limit = min(RELAXATION_SHARE * _RELAXATION_BASE * planned, RELAXATION_MAX)
     # the routing relaxation's bounds computed so far, by the groups allowed
     relaxations: dict[tuple[tuple[str, frozenset[int]], ...], RelaxationBound | None] = {}
@@ -1030,9 +1051,12 @@ def solve(
     def relax(groups: Mapping[str, Collection[int]]) -> RelaxationBound | None:
         key = tuple(sorted(_as_sets(groups).items()))
         if key not in relaxations:
+            before = budget.request.cuts
             relaxations[key] = allowed_relaxation(
                 instance, groups, time_limit=relaxation_limit, seed=seed
             )
+            if budget.request.cuts > before:
+                clock_cut("bound")
         return relaxations[key]
 
     # the first allocation's constructed plan: the search across the AUVs
@@ -1045,8 +1069,13 @@ def solve(
     # only when it is better at both ends, a shorter constructed plan and a
     # lower bound within its assignment (either alone misleads, see
     # _further_allocations)
-    if found and "bound" in stages and heuristic_left() > 0 and not stop_requested():
-        found = _further_allocations(instance, seed, allocation, found, heuristic_left, relax)
+    if found and "bound" in stages:
+        if heuristic_left() > 0 and not stop_requested():
+            found = _further_allocations(
+                instance, seed, allocation, found, heuristic_left, relax, cuts
+            )
+        else:
+            clock_cut("heuristic")
     if found:
         candidates.extend((c.makespan, "heuristic", c.schedule, c.export) for c in found)
         best_found = min(found, key=lambda c: c.makespan)
@@ -1080,7 +1109,9 @@ def solve(
     # bound: the routing relaxation, a deterministic search, before the
     # improvement stage so that its target is the stronger bound
     relaxation = None
-    if "bound" in stages and not stop_requested() and instance.group_count:
+    if "bound" in stages and stop_requested() and instance.group_count:
+        clock_cut("bound")
+    elif "bound" in stages and instance.group_count:
         relaxation = relax(allowed)
         if relaxation is not None and relaxation.makespan > bound:
             bound = relaxation.makespan
@@ -1099,7 +1130,9 @@ def solve(
     # CP-SAT's route model has no pure navigations nor fills: its optimum,
     # bound and infeasibility hold under the domain only when they cannot help
     beyond_cp = navigation_gain(instance) or fill_gain(instance)
-    if "improve" in stages and heuristic_schedule is not None and not stop_requested():
+    if "improve" in stages and heuristic_schedule is not None and stop_requested():
+        clock_cut("improve")
+    elif "improve" in stages and heuristic_schedule is not None:
         # (allowed groups, share of the planned seconds, polish)
         searches = [(allowed, _IMPROVE_SHARE, False)]
         if mode != "ga":
@@ -1119,6 +1152,8 @@ def solve(
         best_alns: Fraction | None = None
         for index, (search_allowed, share, polish) in enumerate(searches):
             work = improve_work(share * planned)
+            if work > 0 and stop_requested():
+                clock_cut("improve")
             if stop_requested() or work <= 0:
                 break
             searched += share
@@ -1157,6 +1192,8 @@ def solve(
                 reasons.append(f"improvement stage failed: {exc}")
                 continue
             reasons.extend(improved.failures)
+            if improved.stopped:
+                clock_cut("improve")
             if improved.makespan < improved.start_makespan:
                 candidate = _complete(instance, improved.schedule)
                 if candidate is not None:
@@ -1183,6 +1220,9 @@ def solve(
     live = [0]
     cp_start = elapsed()
     outcome: Any = None
+    cut_before = budget.request.cuts
+    if "cp-sat" in stages and remaining <= 0.05:
+        clock_cut("cp-sat")
     if "cp-sat" in stages and remaining > 0.05:
 
         def on_progress(event: ProgressEvent) -> None:
@@ -1206,6 +1246,8 @@ def solve(
         except Exception as exc:  # a model failure must not lose the heuristic's plan
             outcome = None
             reasons.append(f"CP-SAT failed ({type(exc).__name__}: {exc})")
+    if budget.request.cuts > cut_before:
+        clock_cut("cp-sat")
     if outcome is not None:
         cp_status = str(outcome.status)
         cp_bound = Fraction(outcome.lower_bound) if outcome.lower_bound is not None else Fraction(0)
@@ -1306,6 +1348,7 @@ def solve(
             trace=tuple(trace),
             reason="; ".join(reasons) or None,
             findings=diagnosis.findings,
+            clock_cuts=tuple(dict.fromkeys(cuts)),
             **base,
         )
 
@@ -1361,5 +1404,6 @@ def solve(
         plan_valid=plan_valid,
         check_report=check_report,
         reason="; ".join(reasons) or None,
+        clock_cuts=tuple(dict.fromkeys(cuts)),
         **base,
     )

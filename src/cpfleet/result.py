@@ -225,6 +225,13 @@ class Result:
     findings
         Every finding of :func:`~cpfleet.planning.diagnosis.diagnose` when it
         proved the mission infeasible (``reason`` groups and caps them).
+    clock_cuts
+        The stages the time limit's ceiling cut short or kept from running
+        (``"heuristic"``, ``"bound"``, ``"improve"``, ``"cp-sat"``, in pipeline
+        order): their work then depended on the machine's speed and load, so
+        another run with the same seed and workers may give another plan (a
+        larger limit, or ``ceiling=False``, lets every stage do its work).
+        Empty: every stage did the work the time limit sized.
     domain_name
         The PDDL domain the plan was checked against.
     checked_problem
@@ -268,6 +275,7 @@ class Result:
     check_report: str | None = None
     reason: str | None = None
     findings: tuple[Finding, ...] = ()
+    clock_cuts: tuple[str, ...] = ()
     domain_name: str | None = None
     checked_problem: str | None = None
     parameters: Mapping[str, Any] = field(default_factory=dict)
@@ -340,6 +348,8 @@ class Result:
             lines.append(f"checked against domain {self.domain_name}: {verdict}")
             if self.checked_problem is not None:
                 lines.append(f"and problem {self.checked_problem}")
+        if self.clock_cuts:
+            lines.append(self._cut_text())
         return lines
 
     def write_plan(self, path: str | Path, *, exact: bool = False) -> None:
@@ -431,6 +441,7 @@ class Result:
             "domain": self.domain_name,
             "checked_problem": self.checked_problem,
             "reason": self.reason,
+            "clock_cuts": list(self.clock_cuts),
             "findings": [f.to_dict() for f in self.findings],
             "energy_used": {a: float(e) for a, e in self.energy_used.items()},
             "allocation": (
@@ -585,6 +596,7 @@ class Result:
             check_report=data.get("check_report"),
             reason=data.get("reason"),
             findings=findings,
+            clock_cuts=tuple(str(c) for c in data.get("clock_cuts") or ()),
             domain_name=data.get("domain"),
             checked_problem=data.get("checked_problem"),
             parameters=dict(data.get("parameters") or {}),
@@ -636,6 +648,8 @@ class Result:
         if self.plan_valid is not None:
             verdict = "valid" if self.plan_valid else "INVALID"
             rows.append(("plan", f"{verdict} under {self.domain_name} (cpfleet checker)"))
+        if self.clock_cuts:
+            rows.append(("cut", self._cut_text()))
         if self.reason:
             rows.append(("reason", self.reason))
         body = "".join(
@@ -669,9 +683,18 @@ class Result:
             lines.append(f"plan      {verdict} under {self.domain_name} (cpfleet checker)")
             if self.checked_problem is not None:
                 lines.append(f"checked   against {self.checked_problem}")
+        if self.clock_cuts:
+            lines.append("cut       " + self._cut_text())
         if self.reason:
             lines.append("reason    " + self.reason.replace("\n", "\n" + " " * 10))
         return "\n".join(lines)
+
+    def _cut_text(self) -> str:
+        stages = ", ".join(self.clock_cuts)
+        return (
+            f"the time limit cut {stages} short: another run may give another plan "
+            "(a larger limit, or no ceiling, lets every stage do its work)"
+        )
 
 
 def _jsonable(value: Any) -> Any:

@@ -54,6 +54,23 @@ class StopRequest:
         self._watched: list[_Stoppable] = []
         self._deadline: tuple[float, Callable[[], float]] | None = None
         self._work_only = False
+        self._cuts = 0
+
+    @property
+    def cuts(self) -> int:
+        """CP-SAT searches the deadline ended before their own budget (:meth:`note_cut`)."""
+        return self._cuts
+
+    def note_cut(self) -> None:
+        """Count a search that the deadline ended before its own budget did.
+
+        :func:`cpfleet.solvers.ortools.cpsat.run_solver` calls it; the
+        pipeline reads :attr:`cuts` around its stages to report which ones
+        the solve's ceiling cut short (their results then depend on the
+        machine's speed and load).
+        """
+        with self._lock:
+            self._cuts += 1
 
     @property
     def work_only(self) -> bool:

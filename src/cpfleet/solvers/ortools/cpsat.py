@@ -95,7 +95,10 @@ def run_solver(
     stops it right away, and the search's wall-clock limit is capped at the
     seconds left to the request's deadline.  A request that counts work only
     (a solve without a ceiling) lifts the wall-clock backstop of a search
-    with a deterministic limit instead.
+    with a deterministic limit instead.  A search that a wall-clock limit or
+    the deadline ended before its own budget (its deterministic limit, or for
+    a timed search its own seconds) is counted on the request
+    (:meth:`~cpfleet.stopping.StopRequest.note_cut`).
 
     Returns
     -------
@@ -107,6 +110,8 @@ def run_solver(
         return solver.solve(model, callback)
     left = request.seconds_left()
     p = solver.parameters
+    # whether the ceiling, not the search's own budget, may end it
+    capped = math.isfinite(left) and left < p.max_time_in_seconds
     if math.isfinite(left):
         # the solve's ceiling caps every search, whatever its own budget says
         p.max_time_in_seconds = max(0.0, min(p.max_time_in_seconds, left))
@@ -131,4 +136,16 @@ def run_solver(
             worker.join(POLL_SECONDS)
     if "error" in outcome:
         raise outcome["error"]
-    return outcome["status"]
+    status = outcome["status"]
+    # a search counting its work (a finite deterministic limit) is cut by any
+    # wall-clock end before that limit, its backstop's too; a timed one only
+    # by the ceiling's cap
+    if (
+        (capped or math.isfinite(p.max_deterministic_time))
+        and not request.is_set
+        and status not in (cp_model.OPTIMAL, cp_model.INFEASIBLE, cp_model.MODEL_INVALID)
+        and solver.deterministic_time < p.max_deterministic_time
+        and (request.due() or solver.wall_time >= p.max_time_in_seconds - POLL_SECONDS)
+    ):
+        request.note_cut()  # the ceiling ended it, before its own budget
+    return status
