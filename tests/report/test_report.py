@@ -81,6 +81,22 @@ def test_plan_file_header_gives_status_mode_and_bound(solved: Solved) -> None:
     assert bare.bound is None and "unknown" in bare.bound_scope
 
 
+def test_a_cut_solve_says_so_in_the_summary(solved: Solved) -> None:
+    r = solved.result
+    assert r.plan is not None and r.clock_cuts == ()
+    assert "cut by the time limit" not in build_report(solved.mission, r)
+    cut = replace(r, clock_cuts=("improve", "cp-sat"))
+    assert Headline.from_result(cut, solved.mission).cut == "improve, cp-sat"
+    # from the plan file's header too
+    head = Headline.from_plan(solved.mission, r.plan, header=cut.header())
+    assert head.cut == "improve, cp-sat"
+    assert Headline.from_plan(solved.mission, r.plan, header=r.header()).cut is None
+    page = build_report(solved.mission, cut)
+    _assert_self_contained(page)
+    assert "<th>cut by the time limit</th>" in page
+    assert "improve, cp-sat</span>: another run may give another plan" in page
+
+
 def test_execution_page_has_the_execution(solved: Solved) -> None:
     assert solved.result.plan is not None
     page = build_report(solved.mission, solved.result.plan, simulation=solved.execution)

@@ -80,6 +80,7 @@ _STATUS_LINE = re.compile(
     r"status (?P<status>[^,]+), makespan (?P<makespan>[\d.]+) s, "
     r"lower bound (?P<bound>[\d.]+) s(?P<scope>[^,]*), gap (?P<gap>[\d.]+)%"
 )
+_CUT_LINE = re.compile(r"the time limit cut (?P<stages>[\w, -]+?) short")
 
 
 def bound_scope(scope: str | None) -> str:
@@ -115,6 +116,10 @@ class Headline:
         The domain and the problem the plan was checked against.
     check_report
         The checker's report on an invalid plan.
+    cut
+        The stages the time limit's ceiling cut short, comma-separated
+        (:attr:`~cpfleet.result.Result.clock_cuts`; ``None``: none, or not
+        recorded): another run may give another plan.
     notes
         Further lines (the plan file's header, where the data came from).
     """
@@ -134,6 +139,7 @@ class Headline:
     check_report: str | None = None
     notes: tuple[str, ...] = ()
     scope: str | None = None
+    cut: str | None = None
 
     @property
     def bound_scope(self) -> str:
@@ -176,6 +182,7 @@ class Headline:
             checked_problem=result.checked_problem,
             check_report=result.check_report,
             scope=result.bound_scope,
+            cut=", ".join(result.clock_cuts) or None,
         )
 
     @classmethod
@@ -197,7 +204,7 @@ class Headline:
         (:meth:`~cpfleet.result.Result.header`); a plan from elsewhere has
         none, and the status and bound are then unknown.
         """
-        mode = solver = status = scope = None
+        mode = solver = status = scope = cut = None
         bound: float | None = None
         for line in header:
             m = _MODE_LINE.search(line)
@@ -212,6 +219,9 @@ class Headline:
                     scope = "allocation"
                 elif "every goal allocation" in words:
                     scope = "mission"
+            c = _CUT_LINE.search(line)
+            if c is not None:
+                cut = c["stages"]
         makespan = float(plan.makespan)
         gap = None
         if bound is not None and makespan > 0:
@@ -232,6 +242,7 @@ class Headline:
             check_report=check_report,
             notes=tuple(header),
             scope=scope,
+            cut=cut,
         )
 
 

@@ -97,6 +97,14 @@ def _header_rows(h: Headline) -> list[tuple[str, str]]:
     ]
     if h.checked_problem:
         rows.append(("checked against", _e(h.checked_problem)))
+    if h.cut:
+        rows.append(
+            (
+                "cut by the time limit",
+                f'<span class="invalid">{_e(h.cut)}</span>: another run may give another '
+                "plan (a larger limit, or no ceiling, lets every stage do its work)",
+            )
+        )
     return rows
 
 
