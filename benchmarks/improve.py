@@ -21,18 +21,23 @@ k-means allocation and, with several AUVs, the one across them, each for
 ``--calibrate-iterations`` iterations from the heuristic's schedule; it prints
 each search's work (:attr:`~cpfleet.planning.improve.ImproveResult.work`),
 seconds and microseconds per work unit, and the largest of these, which
-``cpfleet.pipeline._IMPROVE_SECONDS_PER_WORK`` must stay above.
+``cpfleet.pipeline._IMPROVE_SECONDS_PER_WORK`` must stay above.  With
+``--missions FILE ...`` it measures those missions (``.json`` or ``.pddl``,
+e.g. from ``cpfleet generate``) instead of the presets: where their rate is
+above the budgeted one, their solves' improvement stage runs to the ceiling
+(the result's ``clock_cuts`` then names it) and their plans depend on the load.
 
 Usage::
 
     python benchmarks/improve.py [--budgets 1000 5000 20000] [--seed 0] [--workers 2]
-    python benchmarks/improve.py --calibrate [--calibrate-iterations 1500]
+    python benchmarks/improve.py --calibrate [--calibrate-iterations 1500] [--missions F ...]
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 from _machine import describe
 
@@ -65,11 +70,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="*", default=None, help="e.g. problem_3:1 problem_6:3")
     parser.add_argument("--calibrate", action="store_true", help="seconds per work unit")
     parser.add_argument("--calibrate-iterations", type=int, default=1500)
+    parser.add_argument(
+        "--missions", nargs="+", default=None, help="with --calibrate: these mission files"
+    )
     args = parser.parse_args(argv)
 
     print(describe())
     if args.calibrate:
-        return _calibrate(args.calibrate_iterations, args.seed)
+        return _calibrate(args.calibrate_iterations, args.seed, args.missions)
     header = (
         f"{'mission':14s} {'start s':>9s} {'budget':>7s} {'makespan s':>11s} {'gain':>6s} "
         f"{'evals':>6s} {'wall s':>7s} {'it/s':>6s} {'workers':>7s}  valid"
@@ -112,8 +120,10 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _calibrate(iterations: int, seed: int) -> int:
-    """Seconds per unit of work of every preset's searches (see the module docstring)."""
+def _calibrate(iterations: int, seed: int, missions: list[str] | None = None) -> int:
+    """Seconds per unit of work of every preset's (or mission file's) searches
+    (see the module docstring)."""
+    from cpfleet.loading import load_mission
     from cpfleet.pipeline import _IMPROVE_SECONDS_PER_WORK
 
     print(
@@ -121,31 +131,39 @@ def _calibrate(iterations: int, seed: int) -> int:
         f"{'wall s':>7s} {'us/unit':>8s}"
     )
     worst = 0.0
-    for p in range(1, 7):
-        for robots in (1, 2, 3):
-            instance = compile_instance(load_preset(f"problem_{p}", robots=robots))
-            allocation = allocate(instance, seed=0)
-            start = construct_schedule(instance, allocation.groups).schedule
-            everyone = {
-                a.name: [g.index for g in instance.groups if instance.option(a.name, g.index)]
-                for a in instance.auvs
-            }
-            searches = [("ga", allocation.allowed())]
-            if robots > 1:
-                searches.append(("joint", everyone))
-            for label, allowed in searches:
-                t0 = time.perf_counter()
-                result = improve_schedule(
-                    instance, start, allowed=allowed, seed=seed, iterations=iterations
-                )
-                wall = time.perf_counter() - t0
-                per = 1e6 * wall / max(1, result.work)
-                worst = max(worst, per)
-                print(
-                    f"{f'problem_{p} {robots} AUV':14s} {label:>7s} {result.iterations:10d} "
-                    f"{result.work:9d} {wall:7.2f} {per:8.2f}",
-                    flush=True,
-                )
+    if missions:
+        cases = [(Path(f).stem, load_mission(f)) for f in missions]
+    else:
+        cases = [
+            (f"problem_{p} {robots} AUV", load_preset(f"problem_{p}", robots=robots))
+            for p in range(1, 7)
+            for robots in (1, 2, 3)
+        ]
+    for name, mission in cases:
+        instance = compile_instance(mission)
+        robots = len(instance.auvs)
+        allocation = allocate(instance, seed=0)
+        start = construct_schedule(instance, allocation.groups).schedule
+        everyone = {
+            a.name: [g.index for g in instance.groups if instance.option(a.name, g.index)]
+            for a in instance.auvs
+        }
+        searches = [("ga", allocation.allowed())]
+        if robots > 1:
+            searches.append(("joint", everyone))
+        for label, allowed in searches:
+            t0 = time.perf_counter()
+            result = improve_schedule(
+                instance, start, allowed=allowed, seed=seed, iterations=iterations
+            )
+            wall = time.perf_counter() - t0
+            per = 1e6 * wall / max(1, result.work)
+            worst = max(worst, per)
+            print(
+                f"{name:14s} {label:>7s} {result.iterations:10d} "
+                f"{result.work:9d} {wall:7.2f} {per:8.2f}",
+                flush=True,
+            )
     print(
         f"largest: {worst:.2f} us per work unit; the pipeline budgets "
         f"{1e6 * _IMPROVE_SECONDS_PER_WORK:.2f}"
