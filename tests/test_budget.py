@@ -165,29 +165,25 @@ def test_a_deterministic_search_ends_by_its_work_before_its_backstop() -> None:
     assert solver.parameters.max_time_in_seconds == BACKSTOP_FACTOR * 1.5 + 1
 
 
+def _cuts(deadline: float, solver: cp_model.CpSolver, *, signal: bool = False) -> int:
+    """The cuts a search of ``solver`` counts under a deadline ``deadline`` s away."""
+    request = StopRequest()
+    request.set_deadline(time.perf_counter() + deadline, time.perf_counter)
+    if signal:
+        request.set()
+    with stop_on_signals(request):
+        run_solver(solver, _busy_model())
+    return request.cuts
+
+
 def test_a_search_its_deadline_ends_is_counted_as_cut() -> None:
     # the deadline (0.3 s away) ends a search whose own budget is 100 s: a cut
     for deterministic in (False, True):
-        request = StopRequest()
-        request.set_deadline(time.perf_counter() + 0.3, time.perf_counter)
-        solver = new_solver(100.0, seed=0, workers=1, deterministic=deterministic)
-        with stop_on_signals(request):
-            run_solver(solver, _busy_model())
-        assert request.cuts == 1
+        assert _cuts(0.3, new_solver(100.0, seed=0, workers=1, deterministic=deterministic)) == 1
     # a search whose own (deterministic) budget ends first is not one
-    request = StopRequest()
-    request.set_deadline(time.perf_counter() + 60.0, time.perf_counter)
-    solver = new_solver(0.05, seed=0, workers=1, deterministic=True)
-    with stop_on_signals(request):
-        run_solver(solver, _busy_model())
-    assert request.cuts == 0
+    assert _cuts(60.0, new_solver(0.05, seed=0, workers=1, deterministic=True)) == 0
     # nor is a search a signal stopped (the solve is then interrupted)
-    request = StopRequest()
-    request.set_deadline(time.perf_counter() + 0.3, time.perf_counter)
-    request.set()
-    with stop_on_signals(request):
-        run_solver(new_solver(100.0, seed=0, workers=1), _busy_model())
-    assert request.cuts == 0
+    assert _cuts(0.3, new_solver(100.0, seed=0, workers=1), signal=True) == 0
 
 
 def test_a_solve_reports_the_stages_its_ceiling_cut(validate_binary: Path) -> None:
