@@ -120,6 +120,24 @@ def test_by_regions_each_region_goes_to_one_auv_largest_first() -> None:
     assert counts == [1, 1, 2, 2]
 
 
+def test_by_regions_no_group_leaves_its_region_to_balance() -> None:
+    from cpfleet.scenarios import generate
+
+    # 3 AUVs in 6 regions: the balance of single groups would move one group
+    # of a region to another region's AUV (measured: the constructed plan then
+    # 10 390 s, 6 689 without)
+    m = generate(regions=6, robots=3, seed=6)
+    inst = compile_instance(m)
+    alloc = allocate(inst, by_regions=True, transmissions=True)
+    assert alloc.groups == allocate(inst, by_regions=True, transmissions=True, balance=False).groups
+    owners: dict[str, set[str]] = {}
+    for auv, gs in alloc.groups.items():
+        for g in gs:
+            owners.setdefault(str(m.waypoint(inst.groups[g].waypoint).region), set()).add(auv)
+    assert len(owners) == 6 and all(len(a) == 1 for a in owners.values())
+    assert sorted(g for gs in alloc.groups.values() for g in gs) == [g.index for g in inst.groups]
+
+
 def test_by_regions_without_regions_is_the_k_means_allocation() -> None:
     inst = compile_instance(line_mission(auvs=2))
     assert all(inst.mission.waypoint(g.waypoint).region is None for g in inst.groups)

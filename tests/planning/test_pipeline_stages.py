@@ -173,8 +173,9 @@ def _constructed(
         (load_preset("problem_6", 2), "domain", "runs"),
         (load_preset("problem_2", 2), "domain", "k-means"),
         (generate(regions=6, robots=4, seed=4), "safe", "regions"),
+        (generate(regions=6, robots=3, seed=6), "safe", "regions and runs"),
     ],
-    ids=["problem_6 2 AUVs", "problem_2 2 AUVs", "4 AUVs in 6 regions"],
+    ids=["problem_6 2 AUVs", "problem_2 2 AUVs", "4 AUVs in 6 regions", "3 AUVs in 6 regions"],
 )
 def test_a_further_allocation_is_taken_when_better_at_both_ends(
     mission: Any, energy_model: str, taken: str
@@ -183,7 +184,8 @@ def test_a_further_allocation_is_taken_when_better_at_both_ends(
     # the lower bound within it: taken; problem_2's constructs shorter plans
     # (with the runs, and by regions with the runs) but has higher bounds
     # (ga mode ended 1.6 % longer from the first): not taken; the generated
-    # mission's allocation by regions is shorter at both ends
+    # missions' allocations by regions (with the runs, for 3 AUVs) are shorter
+    # at both ends
     made = _constructed(mission, energy_model)
     assert min(made[name][0] for name in made) < made["k-means"][0]  # the case it is about
     result = solve(

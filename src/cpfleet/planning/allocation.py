@@ -16,7 +16,8 @@
    2 take the mission's own regions instead, largest first, each to the AUV
    that can perform most of it and whose estimated workload it raises the
    least (a bin-packing rule: an AUV may take several regions, and a region
-   is never split here).
+   is never split here); step 5 is then left out (see
+   :func:`_regions_to_auvs`).
 3. **Capability condition**: the groups an AUV cannot perform (capability,
    ``rexrov_can_act``, undefined capture fluent) are clustered again over the
    AUVs that can (k-means with ``k`` = the number of capable AUVs) and assigned
@@ -209,7 +210,7 @@ def allocate(
     seed
         ``random_state`` of k-means.
     balance
-        Run the balancing step (5).
+        Run the balancing step (5); never with the allocation by regions.
     transmissions
         Estimate the workloads with the runs to the transmission centre the
         stores force (:func:`estimate_workload`).
@@ -247,8 +248,9 @@ def allocate(
     # step 4: no idle AUV while some workload can be shared
     _feed_idle(instance, result, seed, transmissions)
 
-    # step 5: balance the estimated workloads
-    if balance and len(usable) > 1:
+    # step 5: balance the estimated workloads (not by regions: moving single
+    # groups between the regions' AUVs lengthened plans, see _regions_to_auvs)
+    if balance and len(usable) > 1 and regions is None:
         _balance(instance, result, transmissions)
 
     # step 6: some AUV able to send can fill a store
@@ -317,7 +319,16 @@ def _regions_to_auvs(
     its groups and, among those, whose estimated workload with it is the
     least (:func:`estimate_workload`, its current groups and the region's),
     so that an AUV takes a second region only where that keeps the largest
-    workload down.  Returns the orphans (groups its AUV cannot perform).
+    workload down.  The balance of single groups (step 5) is left out after
+    it: on a generated mission of 3 AUVs in 6 regions it moved one group of a
+    region to another region's AUV, which lowered the largest estimate (with
+    the runs to the TC) by 17 s and lengthened the plan constructed from the
+    allocation from 6 689 to 10 390 s.  A local search moving and swapping
+    whole regions between AUVs did not pay either (measured: with the runs
+    in the estimate the start was already its local optimum on 13 missions;
+    without, it lowered the estimate on 4 and lengthened each one's
+    constructed plan, by 3 to 17 %).  Returns the orphans (groups its AUV
+    cannot perform).
     """
 
     def estimate(auv: str, groups: list[int]) -> float:
