@@ -173,7 +173,7 @@ def _constructed(
         (load_preset("problem_6", 2), "domain", "runs"),
         (load_preset("problem_2", 2), "domain", "k-means"),
         (generate(regions=6, robots=4, seed=4), "safe", "regions"),
-        (generate(regions=6, robots=3, seed=6), "safe", "regions and runs"),
+        (generate(regions=6, robots=3, seed=6), "safe", "regions"),
     ],
     ids=["problem_6 2 AUVs", "problem_2 2 AUVs", "4 AUVs in 6 regions", "3 AUVs in 6 regions"],
 )
@@ -181,11 +181,10 @@ def test_a_further_allocation_is_taken_when_better_at_both_ends(
     mission: Any, energy_model: str, taken: str
 ) -> None:
     # problem_6's allocation with the runs constructs a shorter plan and has
-    # the lower bound within it: taken; problem_2's constructs shorter plans
-    # (with the runs, and by regions with the runs) but has higher bounds
-    # (ga mode ended 1.6 % longer from the first): not taken; the generated
-    # missions' allocations by regions (with the runs, for 3 AUVs) are shorter
-    # at both ends
+    # the lower bound within it: taken; problem_2's constructs a shorter plan
+    # (with the runs) but has a higher bound (ga mode ended 1.6 % longer from
+    # it): not taken; the generated missions' allocations by regions are
+    # shorter at both ends
     made = _constructed(mission, energy_model)
     assert min(made[name][0] for name in made) < made["k-means"][0]  # the case it is about
     result = solve(
