@@ -669,9 +669,10 @@ def _further_allocations(
     generated mission of 6 AUVs in 8 regions went 8 876 -> 9 349 s.  With all
     three, on that mission the allocation by regions is taken (constructed
     5 965 s, bound 5 964) and ``ga`` mode ends at 5 965 s; on 8 generated
-    missions of 2 to 8 AUVs ``ga`` mode is shorter in 6 (by up to 33 %) and
-    the same in 2, and on the 36 paper cells the same but for problem_6 with
-    2 AUVs (above).  When the heuristic's seconds run out before the
+    missions of 2 to 8 AUVs ``ga`` mode is shorter in 7 (by up to 33 %; with
+    3 AUVs in 6 regions 9 481 -> 6 669 s, once the allocation by regions left
+    out the balance of single groups) and the same in 1, and on the 36 paper
+    cells the same but for problem_6 with 2 AUVs (above).  When the heuristic's seconds run out before the
     allocations are through, ``"heuristic"`` is appended to ``cuts``.
     """
     best_plans = found
