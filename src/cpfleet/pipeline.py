@@ -672,8 +672,9 @@ def _further_allocations(
     missions of 2 to 8 AUVs ``ga`` mode is shorter in 7 (by up to 33 %; with
     3 AUVs in 6 regions 9 481 -> 6 669 s, once the allocation by regions left
     out the balance of single groups) and the same in 1, and on the 36 paper
-    cells the same but for problem_6 with 2 AUVs (above).  When the heuristic's seconds run out before the
-    allocations are through, ``"heuristic"`` is appended to ``cuts``.
+    cells the same but for problem_6 with 2 AUVs (above).  When the
+    heuristic's seconds run out before the allocations are through,
+    ``"heuristic"`` is appended to ``cuts``.
     """
     best_plans = found
     best = min(found, key=lambda c: c.makespan)
