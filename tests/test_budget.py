@@ -219,3 +219,20 @@ def test_a_solve_reports_the_stages_its_ceiling_cut(validate_binary: Path) -> No
     assert free.clock_cuts == ()
     assert "cut " not in free.summary()
     assert Result.from_dict({**free.to_dict(), "clock_cuts": None}).clock_cuts == ()
+
+
+def test_an_interrupted_solve_reports_no_clock_cut() -> None:
+    from cpfleet import Status, solve
+    from cpfleet.scenarios import load_preset
+    from cpfleet.stopping import active_request
+
+    def stop_at_first_plan(event: object) -> None:
+        request = active_request()
+        assert request is not None
+        request.set()  # what Ctrl-C does: the later stages do not run
+
+    result = solve(
+        load_preset("demo"), time_limit=30, seed=0, workers=1, progress=stop_at_first_plan
+    )
+    assert result.status is Status.INTERRUPTED and result.plan is not None
+    assert result.clock_cuts == ()

@@ -67,7 +67,7 @@ import math
 import operator
 import os
 import threading
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -579,6 +579,12 @@ def _hinted_assignment(
     return out
 
 
+def _clock_cuts(cuts: Sequence[str], budget: Budget) -> tuple[str, ...]:
+    """The stages in ``cuts``, once each in pipeline order; none after a signal's
+    stop (the solve is then interrupted, not cut by the clock)."""
+    return () if budget.request.is_set else tuple(dict.fromkeys(cuts))
+
+
 def _heuristic_candidates(
     instance: PlanningInstance,
     allocation: Mapping[str, Collection[int]],
@@ -1036,13 +1042,11 @@ def solve(
     candidates: list[tuple[Fraction, str, Schedule, Export]] = []
     first_solution: float | None = None
     heuristic_schedule: Schedule | None = None
-    # the stages the ceiling cut short or kept from running (a signal's stop
-    # is not the clock's): their results depend on the machine's speed and load
+    # the stages the ceiling cut short or kept from running: their results
+    # depend on the machine's speed and load (none are reported after a
+    # signal's stop, which makes the result interrupted: _clock_cuts)
     cuts: list[str] = []
-
-    def clock_cut(stage: str) -> None:
-        if not budget.request.is_set:
-            cuts.append(stage)
+    clock_cut = cuts.append
 
     heuristic_left = budget.until(budget.share(_HEURISTIC_SHARE))
     found = _heuristic_candidates(instance, allocation.groups, hint, heuristic_left, reasons, cuts)
@@ -1350,7 +1354,7 @@ def solve(
             trace=tuple(trace),
             reason="; ".join(reasons) or None,
             findings=diagnosis.findings,
-            clock_cuts=tuple(dict.fromkeys(cuts)),
+            clock_cuts=_clock_cuts(cuts, budget),
             **base,
         )
 
@@ -1406,6 +1410,6 @@ def solve(
         plan_valid=plan_valid,
         check_report=check_report,
         reason="; ".join(reasons) or None,
-        clock_cuts=tuple(dict.fromkeys(cuts)),
+        clock_cuts=_clock_cuts(cuts, budget),
         **base,
     )
