@@ -82,8 +82,9 @@ def test_plan_file_header_gives_status_mode_and_bound(solved: Solved) -> None:
 
 
 def test_a_cut_solve_says_so_in_the_summary(solved: Solved) -> None:
-    r = solved.result
-    assert r.plan is not None and r.clock_cuts == ()
+    # the fixture's solve may itself be cut on a slow machine: set both ways
+    r = replace(solved.result, clock_cuts=())
+    assert r.plan is not None
     assert "cut by the time limit" not in build_report(solved.mission, r)
     cut = replace(r, clock_cuts=("improve", "cp-sat"))
     assert Headline.from_result(cut, solved.mission).cut == "improve, cp-sat"
