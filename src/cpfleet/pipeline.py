@@ -1046,7 +1046,6 @@ def solve(
     # depend on the machine's speed and load (none are reported after a
     # signal's stop, which makes the result interrupted: _clock_cuts)
     cuts: list[str] = []
-    clock_cut = cuts.append
 
     heuristic_left = budget.until(budget.share(_HEURISTIC_SHARE))
     found = _heuristic_candidates(instance, allocation.groups, hint, heuristic_left, reasons, cuts)
@@ -1062,7 +1061,7 @@ def solve(
                 instance, groups, time_limit=relaxation_limit, seed=seed
             )
             if budget.request.cuts > before:
-                clock_cut("bound")
+                cuts.append("bound")
         return relaxations[key]
 
     # the first allocation's constructed plan: the search across the AUVs
@@ -1081,7 +1080,7 @@ def solve(
                 instance, seed, allocation, found, heuristic_left, relax, cuts
             )
         else:
-            clock_cut("heuristic")
+            cuts.append("heuristic")
     if found:
         candidates.extend((c.makespan, "heuristic", c.schedule, c.export) for c in found)
         best_found = min(found, key=lambda c: c.makespan)
@@ -1116,7 +1115,7 @@ def solve(
     # improvement stage so that its target is the stronger bound
     relaxation = None
     if "bound" in stages and stop_requested() and instance.group_count:
-        clock_cut("bound")
+        cuts.append("bound")
     elif "bound" in stages and instance.group_count:
         relaxation = relax(allowed)
         if relaxation is not None and relaxation.makespan > bound:
@@ -1137,7 +1136,7 @@ def solve(
     # bound and infeasibility hold under the domain only when they cannot help
     beyond_cp = navigation_gain(instance) or fill_gain(instance)
     if "improve" in stages and heuristic_schedule is not None and stop_requested():
-        clock_cut("improve")
+        cuts.append("improve")
     elif "improve" in stages and heuristic_schedule is not None:
         # (allowed groups, share of the planned seconds, polish)
         searches = [(allowed, _IMPROVE_SHARE, False)]
@@ -1159,7 +1158,7 @@ def solve(
         for index, (search_allowed, share, polish) in enumerate(searches):
             work = improve_work(share * planned)
             if work > 0 and stop_requested():
-                clock_cut("improve")
+                cuts.append("improve")
             if stop_requested() or work <= 0:
                 break
             searched += share
@@ -1199,7 +1198,7 @@ def solve(
                 continue
             reasons.extend(improved.failures)
             if improved.stopped:
-                clock_cut("improve")
+                cuts.append("improve")
             if improved.makespan < improved.start_makespan:
                 candidate = _complete(instance, improved.schedule)
                 if candidate is not None:
@@ -1228,7 +1227,7 @@ def solve(
     outcome: Any = None
     cut_before = budget.request.cuts
     if "cp-sat" in stages and remaining <= 0.05:
-        clock_cut("cp-sat")
+        cuts.append("cp-sat")
     if "cp-sat" in stages and remaining > 0.05:
 
         def on_progress(event: ProgressEvent) -> None:
@@ -1253,7 +1252,7 @@ def solve(
             outcome = None
             reasons.append(f"CP-SAT failed ({type(exc).__name__}: {exc})")
     if budget.request.cuts > cut_before:
-        clock_cut("cp-sat")
+        cuts.append("cp-sat")
     if outcome is not None:
         cp_status = str(outcome.status)
         cp_bound = Fraction(outcome.lower_bound) if outcome.lower_bound is not None else Fraction(0)

@@ -49,6 +49,7 @@ if TYPE_CHECKING:  # the allocation module loads scikit-learn: only when a repor
     from cpfleet.planning.allocation import Allocation
 
 __all__ = [
+    "CUT_ADVICE",
     "REPORT_SCHEMA",
     "REPORT_SCHEMA_VERSION",
     "ProgressEvent",
@@ -65,6 +66,13 @@ REPORT_SCHEMA = "cpfleet-report"
 
 #: The report version :meth:`Result.to_dict` writes and :meth:`Result.from_dict` reads.
 REPORT_SCHEMA_VERSION = 1
+
+#: What a result the ceiling cut means for its plan (:attr:`Result.clock_cuts`;
+#: the summary, the plan file's header and the HTML report say it).
+CUT_ADVICE = (
+    "another run may give another plan "
+    "(a larger limit, or no ceiling, lets every stage do its work)"
+)
 
 
 class Status(StrEnum):
@@ -690,11 +698,7 @@ class Result:
         return "\n".join(lines)
 
     def _cut_text(self) -> str:
-        stages = ", ".join(self.clock_cuts)
-        return (
-            f"the time limit cut {stages} short: another run may give another plan "
-            "(a larger limit, or no ceiling, lets every stage do its work)"
-        )
+        return f"the time limit cut {', '.join(self.clock_cuts)} short: {CUT_ADVICE}"
 
 
 def _jsonable(value: Any) -> Any:

@@ -27,6 +27,7 @@ from cpfleet.report.data import Execution, Headline, plan_legs
 from cpfleet.report.execution import execution_figure
 from cpfleet.report.map import map_figure
 from cpfleet.report.timeline import timeline_figure
+from cpfleet.result import CUT_ADVICE
 from cpfleet.simulator.report import ExecutionReport, SimulationResult
 
 if TYPE_CHECKING:
@@ -101,8 +102,7 @@ def _header_rows(h: Headline) -> list[tuple[str, str]]:
         rows.append(
             (
                 "cut by the time limit",
-                f'<span class="invalid">{_e(h.cut)}</span>: another run may give another '
-                "plan (a larger limit, or no ceiling, lets every stage do its work)",
+                f'<span class="invalid">{_e(h.cut)}</span>: {_e(CUT_ADVICE)}',
             )
         )
     return rows
