@@ -697,6 +697,11 @@ class Result:
             lines.append("reason    " + self.reason.replace("\n", "\n" + " " * 10))
         return "\n".join(lines)
 
+    @property
+    def cut_note(self) -> str | None:
+        """What the time limit cut and what that means (``None``: it cut nothing)."""
+        return self._cut_text() if self.clock_cuts else None
+
     def _cut_text(self) -> str:
         return f"the time limit cut {', '.join(self.clock_cuts)} short: {CUT_ADVICE}"
 

@@ -13,6 +13,7 @@ The two parsers are reimplemented in ``popf_rules.py`` from their sources, rule 
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import re
@@ -161,6 +162,28 @@ def test_anytime_prints_each_improvement_then_the_final_plan(
     _check_parsers_agree(out, plans[-1])
     # each improvement ends with a blank line (ROSPlan's end of a plan)
     assert "]\n\n; Plan found" in out and "]\n\n;;;; Solution Found" in out
+
+
+@pytest.mark.parametrize("cuts", [(), ("improve",)])
+def test_a_cut_final_plan_is_said_on_stderr_only(
+    capsys: pytest.CaptureFixture[str],
+    demo_problem: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    cuts: tuple[str, ...],
+) -> None:
+    fakes = [dataclasses.replace(r, clock_cuts=cuts) for r in _results(["8000", "7500.5"])]
+
+    def improving(*args: Any, **kwargs: Any) -> Iterator[Result]:
+        yield from fakes
+
+    monkeypatch.setattr(anytime, "improving_results", improving)
+    code, out, err = _plan(capsys, DOMAIN, str(demo_problem), "--anytime")
+    assert code == 0
+    assert "cut" not in out and [p.makespan for p in parse_plans(out)][-1] == Fraction("7500.5")
+    lines = [line for line in err.splitlines() if "time limit cut" in line]
+    assert lines == ([f"cpfleet: {fakes[-1].cut_note}"] if cuts else [])
+    if cuts:
+        assert "improve" in lines[0] and "another run may give another plan" in lines[0]
 
 
 def test_anytime_for_real(

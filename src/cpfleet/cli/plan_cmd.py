@@ -23,7 +23,11 @@ Every plan printed has been checked by cpfleet's checker against DOMAIN and
 PROBLEM as given (less only objects of types the domain lacks, with a
 warning).  Without a plan the output is POPF's ``;; Problem unsolvable!`` and
 ``; Time``, and standard error says why.  Standard output holds nothing
-else: warnings and errors go to standard error.
+else: warnings and errors go to standard error, among them a line when
+the time limit cut a stage of the final plan's solve short
+(:attr:`~cpfleet.result.Result.cut_note`: a rerun may give another plan).
+With ``--anytime`` the stages' limits follow the clock, so the plans printed
+before the final one depend on the machine's speed as well.
 
 Exit status: 0 with a plan, 1 without one, 2 on bad input, 130 when
 interrupted (after printing the best plan found).
@@ -144,6 +148,8 @@ def run(args: argparse.Namespace) -> int:
     assert last is not None
     if best is not None and best.plan is not None:
         _emit(plan_block(best.plan, metric=best.makespan, seconds=seconds(), final=True))
+        if best.cut_note is not None:
+            print(f"cpfleet: {best.cut_note}", file=sys.stderr)
         return 130 if last.status is Status.INTERRUPTED else 0
     _emit(unsolvable(seconds()))
     print(f"cpfleet: no plan: {_why(last)}", file=sys.stderr)
