@@ -839,8 +839,10 @@ def solve(
     workers
         Independent chains of the improvement stage (the first in this
         process, each other in a process of its own; one chain when a
-        search's share is under 1 s), and CP-SAT's workers when not
-        ``deterministic`` (default: the machine's cores, at most 2).  The plan
+        search's share is under 1 s), the routing relaxation's pools bounded
+        at once (each pool's bound is the same with any number), and CP-SAT's
+        workers when not ``deterministic`` (default: the machine's cores, at
+        most 2).  The plan
         depends on it: the same seed with another ``workers`` may give
         another plan.
     deterministic
@@ -1058,7 +1060,7 @@ def solve(
         if key not in relaxations:
             before = budget.request.cuts
             relaxations[key] = allowed_relaxation(
-                instance, groups, time_limit=relaxation_limit, seed=seed
+                instance, groups, time_limit=relaxation_limit, seed=seed, workers=workers
             )
             if budget.request.cuts > before:
                 cuts.append("bound")

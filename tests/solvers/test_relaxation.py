@@ -501,3 +501,31 @@ def test_the_relaxation_knows_every_waypoint_a_refuel_may_start_from() -> None:
     names = {w for w in inst.mission.waypoint_names if inst.refuel_dock("rexrov1", w)}
     assert {w for w, _ in stops} == {index[w] for w in names}
     assert all(inst.refuel_dock("rexrov1", n) is not None for n in names)
+
+
+def test_pools_bounded_at_once_give_the_same_bound(monkeypatch: pytest.MonkeyPatch) -> None:
+    import threading
+
+    from cpfleet.scenarios import load_preset
+    from cpfleet.solvers.ortools import relaxation
+
+    inst = compile_instance(load_preset("problem_1", 3))
+    everyone = _everyone(inst)
+    # rexrov1's first groups are its own, the rest shared: per-AUV and fleet pools
+    mine = everyone["rexrov1"][:6]
+    allowed = {a: [g for g in gs if a == "rexrov1" or g not in mine] for a, gs in everyone.items()}
+    threads: list[str] = []
+    pool_bound = relaxation._pool_bound
+
+    def spy(*args: object, **kwargs: object) -> object:
+        threads.append(threading.current_thread().name)
+        return pool_bound(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(relaxation, "_pool_bound", spy)
+    one = relaxation_bound(inst, allowed, time_limit=0.6, seed=0)
+    assert threads == [threading.current_thread().name] * 3  # rexrov1's, free, busy
+    threads.clear()
+    two = relaxation_bound(inst, allowed, time_limit=0.6, seed=0, workers=2)
+    assert len(threads) == 3 and all(t.startswith("cpfleet-relaxation") for t in threads)
+    assert two == one
+    assert one.per_auv and one.fleet > 0

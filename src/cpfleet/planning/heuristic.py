@@ -72,7 +72,7 @@ when none can take them the heuristic fails with the reason.
 from __future__ import annotations
 
 import time
-from bisect import bisect_left
+from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
@@ -170,6 +170,8 @@ class _Burn:
     drain: float
     low: float
     high: float
+    navigate: Step
+    refuel: Step
 
 
 class _Vehicle:
@@ -200,6 +202,9 @@ class _Vehicle:
         self._burns: dict[str, tuple[_Burn, ...]] = {}
         self._parts: dict[str, tuple[float, float]] = {}
         self._fill: dict[tuple[str, int, int], tuple[Step, float, float, float] | None] = {}
+        self._refuel_steps: dict[str, Step] = {}
+        self._burn_windows: dict[str, tuple[list[float], list[float]]] = {}
+        self._burn_choices: dict[tuple[str, int, int], tuple[_Burn, ...]] = {}
 
     def leg(self, a: str, b: str) -> tuple[float, float] | None:
         """``(time, energy)`` of navigating ``a -> b``, ``None`` when impossible."""
@@ -255,6 +260,44 @@ class _Vehicle:
         self._refuel[p] = value
         return value
 
+    def refuel_step(self, dock: str) -> Step:
+        """The refuel step at ``dock`` (one shared object per dock: steps are immutable)."""
+        step = self._refuel_steps.get(dock)
+        if step is None:
+            step = self._refuel_steps[dock] = Step.refuel(dock)
+        return step
+
+    def burn_choices(self, p: str, e: float) -> tuple[_Burn, ...]:
+        """The fastest refuel of :meth:`burns` per dock that energy ``e`` at ``p`` allows
+        (``low + m <= e <= high - m``, ``m`` the float margin), fastest first.
+
+        Which burns allow ``e`` depends only on how many of the windows' lower ends
+        lie at or below ``e`` and how many upper ends below it, so the choice is
+        cached per those two counts: the same as scanning :meth:`burns` for every
+        ``e``, without the scan.
+        """
+        windows = self._burn_windows.get(p)
+        if windows is None:
+            burns = self.burns(p)
+            m = _FLOAT_MARGIN
+            windows = self._burn_windows[p] = (
+                sorted(b.low + m for b in burns),
+                sorted(b.high - m for b in burns),
+            )
+        key = (p, bisect_right(windows[0], e), bisect_left(windows[1], e))
+        chosen = self._burn_choices.get(key)
+        if chosen is None:
+            m = _FLOAT_MARGIN
+            docks: set[str] = set()
+            found: list[_Burn] = []
+            for b in self.burns(p):
+                if b.dock in docks or not b.low + m <= e <= b.high - m:
+                    continue
+                docks.add(b.dock)
+                found.append(b)
+            chosen = self._burn_choices[key] = tuple(found)
+        return chosen
+
     def refuel_parts(self, p: str) -> tuple[float, float]:
         """``(sailing before, refuel action)`` of a refuel from ``p``, in seconds: the ASV
         must be deployed at the dock when the action starts, after the sailing."""
@@ -281,7 +324,18 @@ class _Vehicle:
             low = drain + max(self.reserve, least)
             high = drain + most
             if low < high:
-                found.append(_Burn(w, dock, t + duration, drain, low, high))
+                found.append(
+                    _Burn(
+                        w,
+                        dock,
+                        t + duration,
+                        drain,
+                        low,
+                        high,
+                        Step.navigate(w),
+                        self.refuel_step(dock),
+                    )
+                )
         found.sort(key=lambda b: (b.time, b.waypoint))
         value = tuple(found)
         self._burns[p] = value
@@ -893,10 +947,12 @@ def _programme(
     tc = vehicle.tc
     send_time = float(instance.send_duration()) + _SEP
     send_req: dict[tuple[bool, bool], tuple[float, float]] = {}
+    send_steps: dict[tuple[bool, bool], Step] = {}
     if tc is not None:
         for combo in ((True, False), (False, True), (True, True)):
             req, drain = instance.transmit_energy(vehicle.name, *combo)
             send_req[combo] = (float(req), float(drain))
+            send_steps[combo] = Step.transmit(tc, image=combo[0], sample=combo[1])
 
     work = 0  # states expanded
     scanned = [0]  # targets of pure navigations scanned, _SCANS_PER_WORK to a unit
@@ -948,7 +1004,7 @@ def _programme(
                 0 if ci else st.image,
                 0 if cs else st.sample,
                 True,
-                _Trail(st.trail, Step.transmit(tc, image=ci, sample=cs)),
+                _Trail(st.trail, send_steps[(ci, cs)]),
             ),
             tc,
         )
@@ -983,7 +1039,7 @@ def _programme(
                         st.image,
                         st.sample,
                         st.sent_any,
-                        _Trail(st.trail, Step.refuel(dock)),
+                        _Trail(st.trail, vehicle.refuel_step(dock)),
                     ),
                     dock,
                 )
@@ -994,13 +1050,10 @@ def _programme(
             return []  # too empty: a navigation would only drain more
         found: list[tuple[_State, str]] = []
         refuelled[0] = min(refuelled[0], gap[0])
-        docks: set[str] = set()
-        for b in vehicle.burns(pos):
-            scanned[0] += 1
-            if b.dock in docks or not b.low + m <= e <= b.high - m:
-                continue
-            docks.add(b.dock)
-            trail = _Trail(_Trail(st.trail, Step.navigate(b.waypoint)), Step.refuel(b.dock))
+        # the work counts a scan of every burn, which the choice's cache saves
+        scanned[0] += len(vehicle.burns(pos))
+        for b in vehicle.burn_choices(pos, e):
+            trail = _Trail(_Trail(st.trail, b.navigate), b.refuel)
             wait = 0.0
             if asv is not None:
                 info = vehicle.refuel(b.waypoint)

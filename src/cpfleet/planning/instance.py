@@ -351,6 +351,18 @@ class PlanningInstance:
             )
         return out
 
+    @cached_property
+    def _alike(self) -> dict[tuple[str, str], str]:
+        """``(quantity, auv)`` -> the first AUV with the same factor (``"t"``: seconds
+        per metre, ``"e"``: consumption rate), so that AUVs alike share their legs' memo."""
+        numbers = self._vehicle_numbers
+        out: dict[tuple[str, str], str] = {}
+        for quantity, factor in (("t", "seconds_per_metre"), ("e", "rate")):
+            first: dict[Fraction, str] = {}
+            for name, n in numbers.items():
+                out[quantity, name] = first.setdefault(getattr(n, factor), name)
+        return out
+
     @property
     def safe_reserve(self) -> Fraction | None:
         """The reserve every action must leave (the safe model), ``None`` for the domain's."""
@@ -416,7 +428,7 @@ class PlanningInstance:
 
     def nav_duration(self, auv: str, a: str, b: str) -> Fraction:
         """``rexrov_navigate`` duration: ``d(a, b) / speed * time_addition_factor``."""
-        key = ("t", auv, a, b)
+        key = ("t", self._alike["t", auv], a, b)
         memo = self._memo
         value = memo.get(key)
         if value is None:
@@ -427,7 +439,7 @@ class PlanningInstance:
 
     def nav_energy(self, auv: str, a: str, b: str) -> Fraction:
         """Energy ``rexrov_navigate`` drains: ``d(a, b) * consumption_rate``."""
-        key = ("e", auv, a, b)
+        key = ("e", self._alike["e", auv], a, b)
         memo = self._memo
         value = memo.get(key)
         if value is None:

@@ -158,6 +158,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Collection, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from functools import partial
@@ -1086,6 +1087,7 @@ def relaxation_bound(
     time_limit: float = 2.0,
     seed: int = 0,
     refuel_legs: bool = True,
+    workers: int = 1,
 ) -> RelaxationBound:
     """Lower bounds on the makespan when AUV ``a`` may only do ``allowed[a]``.
 
@@ -1111,6 +1113,10 @@ def relaxation_bound(
         Also bound the walks with the refuels on their legs
         (:class:`RefuelTerms`); ``False`` keeps the least detour per refuel
         only (for comparison).
+    workers
+        Pools bounded at once, each by a one-worker CP-SAT search in its
+        own thread.  Each pool's search is the same whatever the number, so
+        the bounds are too; only the wall time changes.
 
     Returns
     -------
@@ -1145,16 +1151,34 @@ def relaxation_bound(
         if found is not None:
             spent[0] += found[1].deterministic_time
 
-    for a in with_work:
-        found = _pool_bound(
+    # the pools: each AUV's forced groups, then (every AUV works, or at most
+    # K - 1 do: sum / K, sum / (K - 1)) the fleet's, free and busy
+    pools: list[tuple[_Pool, bool]] = [(_Pool((a,), tuple(forced[a])), False) for a in with_work]
+    if pooled:
+        fleet_pool = _Pool(working, tuple(sorted(who)))
+        pools += [(fleet_pool, False), (fleet_pool, True)]
+
+    def bound(job: tuple[_Pool, bool]) -> tuple[Fraction, WalkBound, int, int] | None:
+        pool, nonempty = job
+        return _pool_bound(
             instance,
-            _Pool((a,), tuple(forced[a])),
+            pool,
             index,
             closure,
             budget,
             seed,
+            nonempty=nonempty,
             refuel_legs=refuel_legs,
         )
+
+    if workers > 1 and len(pools) > 1:
+        with ThreadPoolExecutor(
+            max_workers=min(workers, len(pools)), thread_name_prefix="cpfleet-relaxation"
+        ) as pool_threads:
+            bounded = list(pool_threads.map(bound, pools))
+    else:
+        bounded = [bound(job) for job in pools]
+    for a, found in zip(with_work, bounded, strict=False):
         count(found)
         if found is None:
             continue
@@ -1163,20 +1187,8 @@ def relaxation_bound(
     fleet = Fraction(0)
     free: tuple[Fraction, WalkBound, int, int] | None = None
     if pooled:
-        # every AUV works (sum / K), or at most K - 1 do (sum / (K - 1))
-        pool = _Pool(working, tuple(sorted(who)))
         k = len(working)
-        free = _pool_bound(instance, pool, index, closure, budget, seed, refuel_legs=refuel_legs)
-        busy = _pool_bound(
-            instance,
-            pool,
-            index,
-            closure,
-            budget,
-            seed,
-            nonempty=True,
-            refuel_legs=refuel_legs,
-        )
+        free, busy = bounded[len(with_work) :]
         count(free)
         count(busy)
         if free is not None:

@@ -527,18 +527,20 @@ def allowed_relaxation(
     *,
     time_limit: float,
     seed: int,
+    workers: int = 1,
 ) -> RelaxationBound | None:
     """The routing relaxation's bound for the groups :func:`solve_cp` would allow.
 
     ``allowed`` is cleaned as :func:`solve_cp` cleans it (groups an AUV
     cannot perform, or whose energy its battery cannot hold, are dropped);
     ``None`` when that leaves the mission infeasible.  ``time_limit`` is in
-    deterministic seconds.
+    deterministic seconds; ``workers`` pools are bounded at once (the same
+    bound, sooner).
     """
     clean, reason = _clean_allowed(instance, allowed)
     if reason is not None:
         return None
-    return relaxation_bound(instance, clean, time_limit=time_limit, seed=seed)
+    return relaxation_bound(instance, clean, time_limit=time_limit, seed=seed, workers=workers)
 
 
 def solve_cp(
@@ -648,6 +650,7 @@ def solve_cp(
                 else min(RELAXATION_SHARE * time_limit, RELAXATION_MAX)
             ),
             seed=seed,
+            workers=1 if deterministic else workers,
         )
         spent += relax.deterministic_time if deterministic else time.perf_counter() - t_relax
     relax_ticks = math.floor(relax.makespan * TICKS_PER_SECOND)
