@@ -203,6 +203,7 @@ class _Vehicle:
         self._parts: dict[str, tuple[float, float]] = {}
         self._fill: dict[tuple[str, int, int], tuple[Step, float, float, float] | None] = {}
         self._refuel_steps: dict[str, Step] = {}
+        self._goal_steps: dict[int, Step] = {}
         self._burn_windows: dict[str, tuple[list[float], list[float]]] = {}
         self._burn_choices: dict[tuple[str, int, int], tuple[_Burn, ...]] = {}
 
@@ -265,6 +266,15 @@ class _Vehicle:
         step = self._refuel_steps.get(dock)
         if step is None:
             step = self._refuel_steps[dock] = Step.refuel(dock)
+        return step
+
+    def goal_step(self, option: VisitOption) -> Step:
+        """The goal step of a visit (one shared object per group)."""
+        step = self._goal_steps.get(option.group.index)
+        if step is None:
+            step = self._goal_steps[option.group.index] = Step.goal(
+                option.group.index, option.waypoint
+            )
         return step
 
     def burn_choices(self, p: str, e: float) -> tuple[_Burn, ...]:
@@ -705,9 +715,13 @@ class AsvTimetable:
         return max(t, free + self.sail(at, dock), released)
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class _Trail:
-    """A route's steps as a persistent linked list (shared prefixes)."""
+    """A route's steps as a persistent linked list (shared prefixes).
+
+    Never changed once made, but not frozen: the programme makes millions of
+    trails and states, and a frozen dataclass takes four times as long to make.
+    """
 
     previous: _Trail | None
     step: Step
@@ -722,8 +736,10 @@ def _unwind(trail: _Trail | None) -> tuple[Step, ...]:
     return tuple(out)
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class _State:
+    """A state of the programme (never changed once made; see :class:`_Trail`)."""
+
     energy: float
     time: float
     image: int  # the store levels
@@ -1165,7 +1181,7 @@ def _programme(
         target = nxt.waypoint
         required, used, duration = vehicle.visit(nxt)
         explores_fresh = nxt.must_navigate_in and not inspected_before[k + 1]
-        goal_step = Step.goal(nxt.group.index, target)
+        goal_step = vehicle.goal_step(nxt)
         u_i, u_s = nxt.image_units, nxt.sample_units
         new_states: list[_State] = []
         for st, pos in expanded:
