@@ -91,3 +91,23 @@ def test_preset_valid_under_published_domain(reference_dir: Path, validate_binar
     inst = compile_instance(m)
     res = construct_schedule(inst, allocate(inst).groups)
     assert_valid_published(m, schedule_to_plan(inst, res.schedule), reference_dir)
+
+
+def test_planners_of_auvs_alike_share_their_legs() -> None:
+    from dataclasses import replace
+
+    from cpfleet.planning.heuristic import RoutePlanner
+
+    mission = load_preset("problem_2", 3)
+    slow = replace(mission.auvs[2], speed=mission.auvs[2].speed / 2)
+    mission = replace(mission, auvs=(*mission.auvs[:2], slow))
+    inst = compile_instance(mission)
+    one, two, three = (RoutePlanner(inst, a.name) for a in inst.auvs)
+    a, b = mission.waypoint_names[0], mission.waypoint_names[5]
+    assert one.travel_time(a, b) == two.travel_time(a, b) < three.travel_time(a, b)
+    # the first two AUVs are alike: the second reads the first one's legs
+    assert one._vehicle._leg is two._vehicle._leg
+    assert three._vehicle._leg is not one._vehicle._leg
+    # half the speed, twice the navigation (one separation each)
+    assert three.travel_time(a, b) == pytest.approx(2 * one.travel_time(a, b), abs=0.01)
+    assert one._vehicle.leg(b, a) == two._vehicle.leg(b, a)

@@ -195,8 +195,12 @@ class _Vehicle:
         self.image0 = v.initial_image_data
         self.sample0 = v.initial_sample_data
         self.tc = instance.transmission_centre if instance.can_transmit(auv) else None
-        self._leg: dict[tuple[str, str], tuple[float, float] | None] = {}
-        self._time: dict[tuple[str, str], float] = {}
+        # the legs, shared by the planners of every AUV whose legs are the same
+        legs = instance.leg_class(auv)
+        self._leg: dict[tuple[str, str], tuple[float, float] | None] = instance.shared(
+            ("heuristic legs", *legs)
+        )
+        self._time: dict[tuple[str, str], float] = instance.shared(("heuristic times", *legs))
         self._refuel: dict[str, tuple[str, float, float, float] | None] = {}
         self._visit: dict[int, tuple[float, float, float]] = {}
         self._burns: dict[str, tuple[_Burn, ...]] = {}

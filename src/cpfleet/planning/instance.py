@@ -87,6 +87,7 @@ from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from fractions import Fraction
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -362,6 +363,23 @@ class PlanningInstance:
             for name, n in numbers.items():
                 out[quantity, name] = first.setdefault(getattr(n, factor), name)
         return out
+
+    def leg_class(self, auv: str) -> tuple[object, ...]:
+        """A key equal for AUVs whose navigation legs are the same: the same seconds
+        per metre, consumption rate and waypoints they may act at (so that
+        planners may share what they derive from the legs)."""
+        can_act = self.mission.can_act
+        acts = None if can_act is None else can_act.get(auv, frozenset())
+        return (self._alike["t", auv], self._alike["e", auv], acts)
+
+    def shared(self, key: tuple[object, ...]) -> dict[Any, Any]:
+        """A dict kept on the instance under ``key``, for data that planners derive
+        from the immutable mission and share (created empty on first use)."""
+        return self._shared.setdefault(key, {})
+
+    @cached_property
+    def _shared(self) -> dict[tuple[object, ...], dict[Any, Any]]:
+        return {}
 
     @property
     def safe_reserve(self) -> Fraction | None:
