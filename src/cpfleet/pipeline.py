@@ -451,15 +451,11 @@ _RELAXATION_BASE = 0.5
 #: (:attr:`~cpfleet.planning.improve.ImproveResult.work`), an upper estimate:
 #: measured on a 2-core machine at 8.6-14.8 microseconds over the 30 searches
 #: of the paper's presets (``benchmarks/improve.py --calibrate``,
-#: ``benchmarks/results/optimiser/improve_calibration.md``), 15 then.  Just above
-#: the largest (a search then overshoots its share by at most a few per cent,
-#: which the stages after it absorb), since a larger figure costs the large
-#: one-AUV searches iterations: 20 microseconds lost problem_4 with one AUV
-#: 1.4 %.  The faster station programme runs the 32 preset searches at 0.72 of
-#: the time and the slowest at 0.88 (10.05 against 11.44 us, both trees in one
-#: run), so the figure is 0.88 of 15
-#: (``benchmarks/results/optimiser/faster_programme_large_fleets.md``).
-_IMPROVE_SECONDS_PER_WORK = 1.3e-5
+#: ``benchmarks/results/optimiser/improve_calibration.md``).  Just above the largest
+#: (a search then overshoots its share by at most a few per cent, which the
+#: stages after it absorb), since a larger figure costs the large one-AUV
+#: searches iterations: 20 microseconds lost problem_4 with one AUV 1.4 %.
+_IMPROVE_SECONDS_PER_WORK = 1.5e-5
 
 #: Work of an improvement search below which it runs one chain whatever
 #: ``workers`` says: each further chain is a fresh process that takes about
