@@ -356,3 +356,21 @@ def test_replans_are_in_the_gantt_chart_and_listed(solved: Solved) -> None:
     assert list(marks[0].x) == pytest.approx([r.time for r in report.replans])
     page = build_report(solved.mission, plan, simulation=report)
     assert 'id="replans"' in page and report.replans[0].cause in page
+
+
+def test_a_replan_its_limit_cut_says_so_in_the_list(solved: Solved) -> None:
+    from dataclasses import replace
+
+    from cpfleet.simulator import execute, heuristic_planner
+
+    plan = solved.result.plan
+    assert plan is not None
+    report = execute(
+        solved.mission, plan, replan_at=[float(plan.makespan) / 3], planner=heuristic_planner
+    )
+    assert report.replans and not report.replans[0].clock_cuts
+    page = build_report(solved.mission, plan, simulation=report)
+    assert "the time limit cut" not in page
+    cut = replace(report, replans=(replace(report.replans[0], clock_cuts=("improve",)),))
+    page = build_report(solved.mission, plan, simulation=cut)
+    assert "(the time limit cut improve short)" in page

@@ -213,3 +213,57 @@ def test_vehicle_lost_goals_go_to_the_others(demo_mission: Mission, demo_plan: T
 def test_make_disturbances_seed_turns_on_perturbation() -> None:
     assert make_disturbances(seed=1).perturbation is not None
     assert make_disturbances().perturbation is None
+
+
+def test_a_replan_records_the_stages_its_planner_cut(
+    small_mission: Mission, small_plan: TimedPlan
+) -> None:
+    def cut_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
+        plan = heuristic_planner(mission, request)
+        request.cuts.append("improve")  # as a planner whose limit cut its search
+        return plan
+
+    cut = execute(small_mission, small_plan, planner=cut_planner, replan_at=[300.0])
+    whole = execute(small_mission, small_plan, planner=heuristic_planner, replan_at=[300.0])
+    assert [r.clock_cuts for r in cut.replans] == [("improve",)]
+    assert [r.clock_cuts for r in whole.replans] == [()]  # the heuristic alone cuts nothing
+    assert json.loads(cut.to_json())["replan_log"][0]["clock_cuts"] == ["improve"]
+
+
+def test_the_default_planner_passes_the_solve_s_cuts_on(
+    monkeypatch: pytest.MonkeyPatch, small_mission: Mission, small_plan: TimedPlan
+) -> None:
+    from cpfleet.result import Result, Status
+    from cpfleet.simulator.replanning import default_planner
+
+    def solve(mission: Mission, **options: object) -> Result:
+        return Result(
+            status=Status.FEASIBLE,
+            mission=mission.name,
+            mode="ga",
+            plan=small_plan,
+            clock_cuts=("bound", "improve"),
+        )
+
+    monkeypatch.setattr("cpfleet.pipeline.solve", solve)
+    request = PlanRequest(5.0)
+    assert default_planner(small_mission, request) is small_plan
+    assert request.cuts == ["bound", "improve"]
+    assert PlanRequest(5.0) == PlanRequest(5.0, cuts=["cp-sat"])  # not part of the request
+
+
+def test_the_simulate_summary_names_a_replan_s_cut(
+    capsys: pytest.CaptureFixture[str], small_mission: Mission, small_plan: TimedPlan
+) -> None:
+    from dataclasses import replace
+
+    from cpfleet.cli.simulate_cmd import _print_summary
+
+    report = execute(small_mission, small_plan, planner=heuristic_planner, replan_at=[300.0])
+    data = json.loads(report.to_json())
+    for cuts, said in (((), False), (("improve", "cp-sat"), True)):
+        record = replace(report.replans[0], clock_cuts=cuts)
+        _print_summary(data, replace(report, replans=(record,)), [])
+        lines = [x for x in capsys.readouterr().out.splitlines() if "replan at" in x]
+        assert len(lines) == 1
+        assert ("the time limit cut improve, cp-sat short" in lines[0]) is said

@@ -345,7 +345,8 @@ def _print_summary(data: dict[str, Any], report: Any, written: list[Path]) -> No
         verdict = {True: "valid", False: "INVALID", None: "not checked"}[data["plan_valid"]]
         lines.append(f"plan under {data['domain']}: {verdict}")
     for r in report.replans:
-        lines.append(f"  replan at {r.time:.1f} s ({r.cause}, {r.status}): {r.detail}")
+        cut = f"; the time limit cut {', '.join(r.clock_cuts)} short" if r.clock_cuts else ""
+        lines.append(f"  replan at {r.time:.1f} s ({r.cause}, {r.status}): {r.detail}{cut}")
     for e in report.simulation.errors[:10]:
         lines.append(f"  {e}")
     if len(report.simulation.errors) > 10:

@@ -156,7 +156,12 @@ def _execution_sections(execution: Execution, figure: str) -> list[str]:
             r.get("cause", ""),
             r.get("status", ""),
             r.get("goals", ""),
-            r.get("detail", ""),
+            str(r.get("detail", ""))
+            + (
+                f" (the time limit cut {', '.join(map(str, r['clock_cuts']))} short)"
+                if r.get("clock_cuts")
+                else ""
+            ),
         )
         for r in execution.replans
     ]

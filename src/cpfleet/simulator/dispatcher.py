@@ -738,6 +738,7 @@ class Dispatcher:
         plan: TimedPlan | None = None
         failure = ""
         grounded: list[GroundAction] = []
+        cuts: tuple[str, ...] = ()
         if not states:
             failure = "no AUV can act any more"
         else:
@@ -749,15 +750,14 @@ class Dispatcher:
                     remaining,
                     name=f"{self.mission.name}_replan{len(self._plans)}",
                 )
-                plan = self.planner(
-                    sub,
-                    PlanRequest(
-                        self.policy.time_limit,
-                        self.policy.seed,
-                        max(1, self.policy.workers),
-                        hint,
-                    ),
+                request = PlanRequest(
+                    self.policy.time_limit,
+                    self.policy.seed,
+                    max(1, self.policy.workers),
+                    hint,
                 )
+                plan = self.planner(sub, request)
+                cuts = tuple(request.cuts)
                 if plan is None or len(plan) == 0:
                     failure = "the planner found no plan"
                     plan = None
@@ -777,7 +777,9 @@ class Dispatcher:
         spent = _time.perf_counter() - t0
         if plan is None:
             w.emit(t, EventKind.REPLAN_FAILED, None, f"replan ({cause}) failed: {failure}")
-            self._record(t, cause, f"{detail}; {failure}", "failed", spent, len(remaining), 0, None)
+            self._record(
+                t, cause, f"{detail}; {failure}", "failed", spent, len(remaining), 0, None, cuts
+            )
             return
         for e in old:
             self._pending.discard(e.key)
@@ -796,7 +798,7 @@ class Dispatcher:
             value=end,
             cause=cause,
         )
-        self._record(t, cause, detail, "adopted", spent, len(remaining), len(plan), end)
+        self._record(t, cause, detail, "adopted", spent, len(remaining), len(plan), end, cuts)
 
     def _record(
         self,
@@ -808,8 +810,11 @@ class Dispatcher:
         goals: int,
         actions: int,
         end: float | None,
+        cuts: tuple[str, ...] = (),
     ) -> None:
-        self._replans.append(ReplanRecord(t, cause, detail, status, spent, goals, actions, end))
+        self._replans.append(
+            ReplanRecord(t, cause, detail, status, spent, goals, actions, end, cuts)
+        )
 
     def _projected(self, keep: set[int]) -> tuple[dict[str, AuvState], str | None, list[str]]:
         """AUV states after the committed actions, the ASV's waypoint, lost AUVs."""

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from cpfleet.mission import AUV, Goal, Mission
 from cpfleet.plan.timed_plan import TimedPlan
@@ -76,12 +76,18 @@ class PlanRequest:
     hint
         The part of the previous plan that is being replaced, in the new plan's
         time frame (for planners that accept a starting solution).
+    cuts
+        Where a planner that knows them adds the stages its time limit cut
+        short (:attr:`cpfleet.result.Result.clock_cuts`: the plan then depends
+        on the machine's speed); the dispatcher records them with the replan.
+        :func:`default_planner` and :func:`heuristic_planner` do.
     """
 
     time_limit: float
     seed: int = 0
     workers: int = 1
     hint: TimedPlan | None = None
+    cuts: list[str] = field(default_factory=list, compare=False)
 
 
 Planner = Callable[[Mission, PlanRequest], TimedPlan | None]
@@ -171,6 +177,7 @@ def default_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
         check=False,
         hint=request.hint,
     )
+    request.cuts.extend(result.clock_cuts)
     if result.plan is None or len(result.plan) == 0:
         return None
     return result.plan
@@ -195,6 +202,7 @@ def heuristic_planner(mission: Mission, request: PlanRequest) -> TimedPlan | Non
         hint=request.hint,
         stages=(),
     )
+    request.cuts.extend(result.clock_cuts)
     if result.plan is None or len(result.plan) == 0:
         return None
     return result.plan

@@ -271,6 +271,10 @@ class ReplanRecord:
         Actions of the adopted plan.
     planned_end
         Planned makespan of the adopted plan (absolute time), if adopted.
+    clock_cuts
+        The planner's stages its time limit cut short (:class:`~cpfleet.simulator.
+        replanning.PlanRequest`'s ``cuts``): the replan then depends on the
+        machine's speed.
     """
 
     time: float
@@ -281,6 +285,7 @@ class ReplanRecord:
     goals: int = 0
     actions: int = 0
     planned_end: float | None = None
+    clock_cuts: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -292,6 +297,7 @@ class ReplanRecord:
             "goals": self.goals,
             "actions": self.actions,
             "planned_end": None if self.planned_end is None else round(self.planned_end, 6),
+            "clock_cuts": list(self.clock_cuts),
         }
 
 
