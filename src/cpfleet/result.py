@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from fractions import Fraction
@@ -57,6 +57,7 @@ __all__ = [
     "Status",
     "TracePoint",
     "Visit",
+    "cut_text",
     "relative_gap",
     "visits_of",
 ]
@@ -66,6 +67,12 @@ REPORT_SCHEMA = "cpfleet-report"
 
 #: The report version :meth:`Result.to_dict` writes and :meth:`Result.from_dict` reads.
 REPORT_SCHEMA_VERSION = 1
+
+
+def cut_text(stages: Sequence[str]) -> str:
+    """``"the time limit cut STAGES short"``: how every output names the stages cut."""
+    return f"the time limit cut {', '.join(stages)} short"
+
 
 #: What a result the ceiling cut means for its plan (:attr:`Result.clock_cuts`;
 #: the summary, the plan file's header and the HTML report say it).
@@ -703,7 +710,7 @@ class Result:
         return self._cut_text() if self.clock_cuts else None
 
     def _cut_text(self) -> str:
-        return f"the time limit cut {', '.join(self.clock_cuts)} short: {CUT_ADVICE}"
+        return f"{cut_text(self.clock_cuts)}: {CUT_ADVICE}"
 
 
 def _jsonable(value: Any) -> Any:

@@ -331,6 +331,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print_summary(data: dict[str, Any], report: Any, written: list[Path]) -> None:
+    from cpfleet.result import cut_text
+
     margin = data["min_energy_margin"]
     lines = [
         f"mission {data['mission']}: planned {data['planned_makespan']:.1f} s, "
@@ -345,7 +347,7 @@ def _print_summary(data: dict[str, Any], report: Any, written: list[Path]) -> No
         verdict = {True: "valid", False: "INVALID", None: "not checked"}[data["plan_valid"]]
         lines.append(f"plan under {data['domain']}: {verdict}")
     for r in report.replans:
-        cut = f"; the time limit cut {', '.join(r.clock_cuts)} short" if r.clock_cuts else ""
+        cut = f"; {cut_text(r.clock_cuts)}" if r.clock_cuts else ""
         lines.append(f"  replan at {r.time:.1f} s ({r.cause}, {r.status}): {r.detail}{cut}")
     for e in report.simulation.errors[:10]:
         lines.append(f"  {e}")

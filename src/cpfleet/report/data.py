@@ -80,6 +80,7 @@ _STATUS_LINE = re.compile(
     r"status (?P<status>[^,]+), makespan (?P<makespan>[\d.]+) s, "
     r"lower bound (?P<bound>[\d.]+) s(?P<scope>[^,]*), gap (?P<gap>[\d.]+)%"
 )
+#: :func:`cpfleet.result.cut_text` in a plan file's header
 _CUT_LINE = re.compile(r"the time limit cut (?P<stages>[\w, -]+?) short")
 
 

@@ -27,7 +27,7 @@ from cpfleet.report.data import Execution, Headline, plan_legs
 from cpfleet.report.execution import execution_figure
 from cpfleet.report.map import map_figure
 from cpfleet.report.timeline import timeline_figure
-from cpfleet.result import CUT_ADVICE
+from cpfleet.result import CUT_ADVICE, cut_text
 from cpfleet.simulator.report import ExecutionReport, SimulationResult
 
 if TYPE_CHECKING:
@@ -157,11 +157,7 @@ def _execution_sections(execution: Execution, figure: str) -> list[str]:
             r.get("status", ""),
             r.get("goals", ""),
             str(r.get("detail", ""))
-            + (
-                f" (the time limit cut {', '.join(map(str, r['clock_cuts']))} short)"
-                if r.get("clock_cuts")
-                else ""
-            ),
+            + (f" ({cut_text([str(c) for c in r['clock_cuts']])})" if r.get("clock_cuts") else ""),
         )
         for r in execution.replans
     ]

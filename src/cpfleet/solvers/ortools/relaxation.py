@@ -1145,12 +1145,6 @@ def relaxation_bound(
     walks: dict[str, WalkBound] = {}
     refuels: dict[str, int] = {}
     runs: dict[str, int] = {}
-    spent = [0.0]
-
-    def count(found: tuple[Fraction, WalkBound, int, int] | None) -> None:
-        if found is not None:
-            spent[0] += found[1].deterministic_time
-
     # the pools: each AUV's forced groups, then (every AUV works, or at most
     # K - 1 do: sum / K, sum / (K - 1)) the fleet's, free and busy
     pools: list[tuple[_Pool, bool]] = [(_Pool((a,), tuple(forced[a])), False) for a in with_work]
@@ -1178,8 +1172,8 @@ def relaxation_bound(
             bounded = list(pool_threads.map(bound, pools))
     else:
         bounded = [bound(job) for job in pools]
+    spent = sum((found[1].deterministic_time for found in bounded if found is not None), 0.0)
     for a, found in zip(with_work, bounded, strict=False):
-        count(found)
         if found is None:
             continue
         total, walk, r, n = found
@@ -1189,8 +1183,6 @@ def relaxation_bound(
     if pooled:
         k = len(working)
         free, busy = bounded[len(with_work) :]
-        count(free)
-        count(busy)
         if free is not None:
             fleet = free[0] / (k - 1)
             walks["fleet"], refuels["fleet"], runs["fleet"] = free[1], free[2], free[3]
@@ -1214,7 +1206,7 @@ def relaxation_bound(
         walks=walks,
         refuels=refuels,
         runs=runs,
-        deterministic_time=spent[0],
+        deterministic_time=spent,
         asv=asv,
         fleet_refuels=least,
     )
