@@ -230,6 +230,25 @@ def test_a_replan_records_the_stages_its_planner_cut(
     assert json.loads(cut.to_json())["replan_log"][0]["clock_cuts"] == ["improve"]
 
 
+def test_a_first_plan_planned_by_execute_keeps_its_cuts(
+    small_mission: Mission, small_plan: TimedPlan
+) -> None:
+    def cut_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
+        plan = heuristic_planner(mission, request)
+        request.cuts.append("heuristic")  # as a planner whose limit cut its construction
+        return plan
+
+    planned = execute(small_mission, None, planner=cut_planner, replan=False)
+    given = execute(small_mission, small_plan, planner=cut_planner, replan_at=[300.0])
+    whole = execute(small_mission, None, planner=heuristic_planner, replan=False)
+    assert planned.first_plan_cuts == ("heuristic",)
+    assert json.loads(planned.to_json())["first_plan_clock_cuts"] == ["heuristic"]
+    assert given.first_plan_cuts == ()  # a given plan was not planned here
+    assert [r.clock_cuts for r in given.replans] == [("heuristic",)]
+    assert whole.first_plan_cuts == ()
+    assert json.loads(whole.to_json())["first_plan_clock_cuts"] == []
+
+
 def test_the_default_planner_passes_the_solve_s_cuts_on(
     monkeypatch: pytest.MonkeyPatch, small_mission: Mission, small_plan: TimedPlan
 ) -> None:

@@ -316,12 +316,19 @@ class ExecutionReport:
         absolute time.
     replan_enabled
         Whether the dispatcher was allowed to replan.
+    first_plan_cuts
+        When :func:`~cpfleet.simulator.execute` planned the first plan itself
+        (no plan given), the stages its planner's time limit cut short
+        (:class:`~cpfleet.simulator.replanning.PlanRequest`'s ``cuts``): that
+        plan, and so the whole execution, then depends on the machine's speed.
+        Empty for a given plan.
     """
 
     simulation: SimulationResult
     replans: tuple[ReplanRecord, ...] = ()
     plans: tuple[TimedPlan, ...] = field(default=())
     replan_enabled: bool = True
+    first_plan_cuts: tuple[str, ...] = ()
 
     @property
     def planned_makespan(self) -> float:
@@ -378,6 +385,7 @@ class ExecutionReport:
             "step": sim.config.step,
             "wall_time": round(sim.wall_time, 6),
             "replan_log": [r.to_dict() for r in self.replans],
+            "first_plan_clock_cuts": list(self.first_plan_cuts),
             "lost_goals": [str(g) for g in sim.goals_lost],
             "achieved_goals": [
                 {"goal": str(g), "time": round(t, 6)} for g, t in sim.goals_achieved

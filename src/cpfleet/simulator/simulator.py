@@ -21,6 +21,7 @@ or the path of a plan file (read with
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -229,7 +230,9 @@ def execute(
     -------
     ExecutionReport
         Executed vs planned makespan, replans with cause and time, goals
-        achieved and lost, energy margins, and the simulation itself.
+        achieved and lost, energy margins, and the simulation itself; when it
+        planned the first plan, the stages its time limit cut
+        (``first_plan_cuts``).
 
     Raises
     ------
@@ -247,10 +250,13 @@ def execute(
     chosen: Planner = planner if planner is not None else default_planner
     if policy is None:
         policy = ReplanPolicy(time_limit=time_limit, seed=seed or 0)
+    first_cuts: tuple[str, ...] = ()
     if the_plan is None:
-        the_plan = chosen(the_mission, PlanRequest(time_limit, seed or 0, policy.workers))
+        request = PlanRequest(time_limit, seed or 0, policy.workers)
+        the_plan = chosen(the_mission, request)
         if the_plan is None:
             raise CpfleetError(f"the planner found no plan for mission {the_mission.name!r}")
+        first_cuts = tuple(request.cuts)
     dist = make_disturbances(current, faults, seed, perturbation)
     expected = None
     if forecast is not None:
@@ -269,4 +275,7 @@ def execute(
     )
     for t in replan_at:
         dispatcher.request_replan(float(t))
-    return dispatcher.run()
+    report = dispatcher.run()
+    if first_cuts:
+        report = dataclasses.replace(report, first_plan_cuts=first_cuts)
+    return report
