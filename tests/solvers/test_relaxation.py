@@ -529,3 +529,24 @@ def test_pools_bounded_at_once_give_the_same_bound(monkeypatch: pytest.MonkeyPat
     assert len(threads) == 3 and all(t.startswith("cpfleet-relaxation") for t in threads)
     assert two == one
     assert one.per_auv and one.fleet > 0
+
+
+def test_every_walk_search_leaves_out_the_exact_subset_routing_cuts(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Those cuts take wall time CP-SAT's deterministic clock does not count."""
+    from cpfleet.solvers.ortools import relaxation
+
+    inst = compile_instance(tiny_mission(**CASES["both"]))  # type: ignore[arg-type]
+    seen: list[int] = []
+    run_solver = relaxation.run_solver
+
+    def spy(solver: object, model: object) -> object:
+        params = solver.parameters  # type: ignore[attr-defined]
+        seen.append(params.routing_cut_subset_size_for_exact_binary_relation_bound)
+        assert params.num_workers == 1 and params.max_deterministic_time > 0
+        return run_solver(solver, model)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(relaxation, "run_solver", spy)
+    relaxation_bound(inst, _everyone(inst), time_limit=1.0, seed=0)
+    assert len(seen) >= 2 and set(seen) == {0}  # plain and store walks at least

@@ -288,6 +288,19 @@ _GENERIC_CUTS = (
     "add_rlt_cuts",
 )
 
+#: The largest subset CP-SAT's routing cuts bound exactly by binary relations
+#: (its ``routing_cut_subset_size_for_exact_binary_relation_bound``, 8 by
+#: default).  Those cuts take wall time that CP-SAT's deterministic clock does
+#: not count, so a walk with many starts outlasted its backstop (``10 *
+#: budget + 1`` s) before its deterministic budget: the fleet of 8 AUVs in 10
+#: regions' store walk ran 6.5 s for 0.52 deterministic s, and the default
+#: solve in ``joint`` mode was cut in ``bound``.  Measured on 336 walk models
+#: of the paper cells and 8 generated missions (``ga`` and ``joint``): the same
+#: deterministic time in every one and the same bound in 328 (the other 8,
+#: unproven store walks of 3 to 6 AUVs in ``joint`` mode, within 32 m either
+#: way), in 83 s of wall time against 123.
+_EXACT_SUBSET_CUTS = 0
+
 #: Energy balance coefficients are scaled to integers by this factor.
 _ENERGY_SCALE = 10_000
 
@@ -385,6 +398,9 @@ class _WalkModel:
         model.minimize(objective)
         solver = new_solver(time_limit, seed=seed, deterministic=True)
         solver.parameters.linearization_level = 2
+        solver.parameters.routing_cut_subset_size_for_exact_binary_relation_bound = (
+            _EXACT_SUBSET_CUTS
+        )
         if lean:
             for cuts in _GENERIC_CUTS:
                 setattr(solver.parameters, cuts, False)
