@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 
 import pytest
 
@@ -215,14 +216,22 @@ def test_make_disturbances_seed_turns_on_perturbation() -> None:
     assert make_disturbances().perturbation is None
 
 
+def _cutting(stage: str) -> Callable[[Mission, PlanRequest], TimedPlan | None]:
+    """The heuristic planner, saying its time limit cut ``stage`` (as a planner whose
+    limit cut it)."""
+
+    def planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
+        plan = heuristic_planner(mission, request)
+        request.cuts.append(stage)
+        return plan
+
+    return planner
+
+
 def test_a_replan_records_the_stages_its_planner_cut(
     small_mission: Mission, small_plan: TimedPlan
 ) -> None:
-    def cut_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
-        plan = heuristic_planner(mission, request)
-        request.cuts.append("improve")  # as a planner whose limit cut its search
-        return plan
-
+    cut_planner = _cutting("improve")
     cut = execute(small_mission, small_plan, planner=cut_planner, replan_at=[300.0])
     whole = execute(small_mission, small_plan, planner=heuristic_planner, replan_at=[300.0])
     assert [r.clock_cuts for r in cut.replans] == [("improve",)]
@@ -233,11 +242,7 @@ def test_a_replan_records_the_stages_its_planner_cut(
 def test_a_first_plan_planned_by_execute_keeps_its_cuts(
     small_mission: Mission, small_plan: TimedPlan
 ) -> None:
-    def cut_planner(mission: Mission, request: PlanRequest) -> TimedPlan | None:
-        plan = heuristic_planner(mission, request)
-        request.cuts.append("heuristic")  # as a planner whose limit cut its construction
-        return plan
-
+    cut_planner = _cutting("heuristic")
     planned = execute(small_mission, None, planner=cut_planner, replan=False)
     given = execute(small_mission, small_plan, planner=cut_planner, replan_at=[300.0])
     whole = execute(small_mission, None, planner=heuristic_planner, replan=False)
