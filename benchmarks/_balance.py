@@ -76,7 +76,13 @@ from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.solvers.ortools.relaxation import metric_closure, refuel_detours, refuel_stops
 from cpfleet.vocabulary import to_fraction
 
-__all__ = ["BalancedAllocation", "allocation_estimate", "balanced_allocation", "zone_walks"]
+__all__ = [
+    "BalancedAllocation",
+    "allocation_estimate",
+    "balanced_allocation",
+    "model_size",
+    "zone_walks",
+]
 
 #: Lengths in the model are integer centimetres, times integer milliseconds.
 _CM = 100
@@ -190,6 +196,27 @@ def _zones(instance: PlanningInstance) -> list[int] | None:
     return [names.index(r) for r in of if r is not None]
 
 
+def _most_runs(instance: PlanningInstance) -> int:
+    """The most runs a zone walk counts: every unit in the smallest store, plus one."""
+    auvs = instance.auvs
+    units = sum(
+        max(
+            (o.image_units + o.sample_units for a in auvs if (o := instance.option(a.name, g))),
+            default=0,
+        )
+        for g in range(instance.group_count)
+    )
+    smallest = min(min(a.image_capacity, a.sample_capacity) for a in auvs)
+    return units // max(smallest, 1) + 1
+
+
+def model_size(instance: PlanningInstance) -> int:
+    """The zone walks the model holds: per AUV, ``2^zones`` zone sets times the runs."""
+    zone_of = _zones(instance)
+    zones = max(zone_of, default=-1) + 1 if zone_of is not None else 0
+    return len(instance.auvs) * 2**zones * (_most_runs(instance) + 1)
+
+
 def _solve(
     instance: PlanningInstance,
     time_limit: float,
@@ -221,13 +248,7 @@ def _solve(
         return float(closure[np.ix_(list(a), list(b))].min())
 
     between = np.array([[near(p, q) if p is not q else 0.0 for q in sets] for p in sets])
-    units = sum(
-        max((o.image_units + o.sample_units for a in auvs if (o := instance.option(a.name, g))),
-            default=0)
-        for g in range(instance.group_count)
-    )  # fmt: skip
-    smallest = min(min(a.image_capacity, a.sample_capacity) for a in auvs)
-    most_runs = units // max(smallest, 1) + 1
+    most_runs = _most_runs(instance)
     # the least refuel detour, as the relaxation's (groups, starts, TC)
     names = [a.name for a in auvs]
     stops = refuel_stops(instance, names, index)

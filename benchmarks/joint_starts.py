@@ -19,19 +19,28 @@ searched makespans, and the ``joint`` bound of the routing relaxation
 (every group open to every AUV, 1.4 deterministic seconds as a 30 s solve
 has).  Every searched plan is exported and checked by cpfleet's checker.
 
+With ``--missions FILE ...`` (``.json`` or ``.pddl``, e.g. from ``cpfleet
+generate``) it runs those missions instead of the paper cells; a mission
+whose model would hold more than ``--most-choices`` zone walks is skipped
+(``2^zones`` zone sets times the runs, per AUV).
+
     python benchmarks/joint_starts.py [--problems 1 2 ...] [--robots 2 3]
                                       [--iterations 3000] [--model-time 2]
+    python benchmarks/joint_starts.py --missions F ... [--most-choices 40000]
 """
 
 from __future__ import annotations
 
 import argparse
 from fractions import Fraction
+from pathlib import Path
 
-from _balance import allocation_estimate, balanced_allocation
+from _balance import allocation_estimate, balanced_allocation, model_size
 from _machine import describe
 
 from cpfleet.checker import check_plan
+from cpfleet.loading import load_mission
+from cpfleet.mission import Mission
 from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.planning.allocation import allocate
 from cpfleet.planning.export import export_schedule
@@ -69,6 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--iterations", type=int, default=3000)
     parser.add_argument("--model-time", type=float, default=2.0)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--missions", type=Path, nargs="*", default=None)
+    parser.add_argument("--most-choices", type=int, default=40_000)
     args = parser.parse_args(argv)
     print(describe())
     print(
@@ -81,39 +92,50 @@ def main(argv: list[str] | None = None) -> int:
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     domain = domain_path().read_text(encoding="utf-8")
-    for p in args.problems:
-        for robots in args.robots:
-            name = f"problem_{p}"
-            mission = load_preset(name, robots)
-            instance = compile_instance(mission, "domain")
-            problem = problem_to_pddl(mission)
-            first = {k: list(v) for k, v in allocate(instance, seed=args.seed).groups.items()}
-            every = {v.name: list(range(instance.group_count)) for v in instance.auvs}
-            bound = relaxation_bound(instance, every, time_limit=1.4, seed=args.seed).makespan
-            est_first = allocation_estimate(instance, first, time_limit=args.model_time)
-            balanced = balanced_allocation(
-                instance, time_limit=args.model_time, seed=args.seed, hint=first
-            )
-            if balanced is None or est_first is None:
-                print(f"| {name} {robots} AUV | {float(bound):.0f} | no model (no regions?) |")
-                continue
-            built_f, found_f, plan_f = _search(instance, first, args.iterations, args.seed)
-            groups = {k: list(v) for k, v in balanced.groups.items()}
-            built_b, found_b, plan_b = _search(instance, groups, args.iterations, args.seed)
-            valid = all(
-                check_plan(domain, problem, export_schedule(instance, s).plan).valid
-                for s in (plan_f, plan_b)
-            )
+    cases: list[tuple[str, Mission]] = []
+    if args.missions:
+        cases = [(path.stem, load_mission(path)) for path in args.missions]
+    else:
+        cases = [
+            (f"problem_{p} {robots} AUV", load_preset(f"problem_{p}", robots))
+            for p in args.problems
+            for robots in args.robots
+        ]
+    for name, mission in cases:
+        instance = compile_instance(mission, "domain")
+        choices = model_size(instance)
+        if choices > args.most_choices:
+            print(f"| {name} | skipped: {choices} zone walks in the model |")
+            continue
+        problem = problem_to_pddl(mission)
+        first = {k: list(v) for k, v in allocate(instance, seed=args.seed).groups.items()}
+        every = {v.name: list(range(instance.group_count)) for v in instance.auvs}
+        bound = relaxation_bound(instance, every, time_limit=1.4, seed=args.seed).makespan
+        est_first = allocation_estimate(instance, first, time_limit=args.model_time)
+        balanced = balanced_allocation(
+            instance, time_limit=args.model_time, seed=args.seed, hint=first
+        )
+        if balanced is None or est_first is None:
+            why = "no allocation from the model (no regions, or none found in its budget)"
+            print(f"| {name} | {float(bound):.0f} | {why} |")
+            continue
+        built_f, found_f, plan_f = _search(instance, first, args.iterations, args.seed)
+        groups = {k: list(v) for k, v in balanced.groups.items()}
+        built_b, found_b, plan_b = _search(instance, groups, args.iterations, args.seed)
+        valid = all(
+            check_plan(domain, problem, export_schedule(instance, s).plan).valid
+            for s in (plan_f, plan_b)
+        )
 
-            def gap(found: float, bound: Fraction = bound) -> str:
-                return f"{100 * (1 - float(bound) / found):.1f}%"
+        def gap(found: float, bound: Fraction = bound) -> str:
+            return f"{100 * (1 - float(bound) / found):.1f}%"
 
-            print(
-                f"| {name} {robots} AUV | {float(bound):.0f} | {float(est_first):.0f} | "
-                f"{float(balanced.estimate):.0f} | {built_f:.0f} | {built_b:.0f} | "
-                f"{found_f:.0f} | {gap(found_f)} | {found_b:.0f} | {gap(found_b)} | {valid} |",
-                flush=True,
-            )
+        print(
+            f"| {name} | {float(bound):.0f} | {float(est_first):.0f} | "
+            f"{float(balanced.estimate):.0f} | {built_f:.0f} | {built_b:.0f} | "
+            f"{found_f:.0f} | {gap(found_f)} | {found_b:.0f} | {gap(found_b)} | {valid} |",
+            flush=True,
+        )
     return 0
 
 
