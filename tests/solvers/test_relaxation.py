@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import replace
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 import pytest
@@ -523,12 +524,72 @@ def test_pools_bounded_at_once_give_the_same_bound(monkeypatch: pytest.MonkeyPat
 
     monkeypatch.setattr(relaxation, "_pool_bound", spy)
     one = relaxation_bound(inst, allowed, time_limit=0.6, seed=0)
-    assert threads == [threading.current_thread().name] * 3  # rexrov1's, free, busy
+    # rexrov1's, the free and the busy pools' plain walks, then the fleet's rest
+    assert len(threads) in (4, 5)
+    assert set(threads) == {threading.current_thread().name}
+    searches = len(threads)
     threads.clear()
     two = relaxation_bound(inst, allowed, time_limit=0.6, seed=0, workers=2)
-    assert len(threads) == 3 and all(t.startswith("cpfleet-relaxation") for t in threads)
+    assert len(threads) == searches
+    assert all(t.startswith("cpfleet-relaxation") for t in threads[:3])
     assert two == one
     assert one.per_auv and one.fleet > 0
+
+
+def _pool_calls(
+    monkeypatch: pytest.MonkeyPatch, mission: Any
+) -> tuple[Any, list[tuple[bool, bool, float, float, bool]]]:
+    """The relaxation's bound of ``mission`` (every group open to every AUV) and its
+    pool searches: (busy, plain walk only, seconds, seconds spent, plain walk given)."""
+    from cpfleet.solvers.ortools import relaxation
+
+    inst = compile_instance(mission)
+    calls: list[tuple[bool, bool, float, float, bool]] = []
+    pool_bound = relaxation._pool_bound
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        found = pool_bound(*args, **kwargs)
+        spent = found[1].deterministic_time if found is not None else 0.0
+        calls.append((kwargs["nonempty"], kwargs["plain_only"], args[4], spent,
+                      kwargs["plain"] is not None))  # fmt: skip
+        return found
+
+    monkeypatch.setattr(relaxation, "_pool_bound", spy)
+    return relaxation_bound(inst, _everyone(inst), time_limit=1.4, seed=0), calls
+
+
+def test_the_busy_pool_has_the_free_pools_budget_when_the_free_one_lies_far_above(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from cpfleet.scenarios import load_preset
+
+    found, calls = _pool_calls(monkeypatch, load_preset("problem_2", 3))
+    (free, busy, rest) = calls
+    assert free[:3] == (False, True, 0.7) and busy[:3] == (True, True, 0.7)
+    # the busy pool goes on from its plain walk, in what both plain walks left
+    assert rest[0] is True and rest[1] is False and rest[4] is True
+    assert rest[2] == pytest.approx(1.4 - free[3])
+    assert found.deterministic_time == pytest.approx(free[3] + rest[3])
+    assert found.deterministic_time <= 1.4 + 0.05
+    assert found.fleet == found.makespan
+
+
+def test_both_pools_keep_their_budgets_when_the_free_one_lies_close(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from cpfleet.solvers.ortools import relaxation
+
+    # no margin: the free pool's plain bound never lies far enough above
+    monkeypatch.setattr(relaxation, "_FREE_POOL_MARGIN", Fraction(10**6))
+    from cpfleet.scenarios import load_preset
+
+    found, calls = _pool_calls(monkeypatch, load_preset("problem_2", 3))
+    free, busy, *rest = calls
+    assert [(c[0], c[1], c[2], c[4]) for c in rest] == [(False, False, 0.7, True),
+                                                        (True, False, 0.7, True)]  # fmt: skip
+    # each goes on from its own plain walk, whose time counts once
+    assert rest[0][3] >= free[3] and rest[1][3] >= busy[3]
+    assert found.deterministic_time == pytest.approx(rest[0][3] + rest[1][3])
 
 
 def test_every_walk_search_leaves_out_the_exact_subset_routing_cuts(

@@ -101,6 +101,12 @@ taken, and
 
 .. math:: \\mathit{makespan} \\ge \\frac{1}{K} \\sum_a T_a
 
+when every AUV works (the *busy* pool: every walk visits a group); when at
+most ``K - 1`` do (the *free* pool: walks may be empty) the sum is divided by
+``K - 1`` instead, and the fleet's bound is the smaller of the two.  Where
+the free pool's plain walk already puts its bound well above the busy
+pool's, the busy pool has the free pool's budget too.
+
 Per AUV, the groups only that AUV may perform (in ``ga`` mode: its whole
 allocation) give ``makespan >= T_a``.
 
@@ -300,6 +306,15 @@ _GENERIC_CUTS = (
 #: unproven store walks of 3 to 6 AUVs in ``joint`` mode, within 32 m either
 #: way), in 83 s of wall time against 123.
 _EXACT_SUBSET_CUTS = 0
+
+#: How far above the busy pool's plain bound (every AUV works, ``sum / K``)
+#: the free pool's (``sum / (K - 1)``) must lie for the busy pool to have the
+#: free pool's budget too (see :func:`relaxation_bound`).  The busy pool's
+#: store and leg walks raised its plain bound by up to 9.7 % on the paper cells
+#: with 2 and 3 AUVs and 8 generated missions (30 s budgets), so its bound stays
+#: below the free pool's plain one; the free pool's lay 1.24 to 1.92 times
+#: above on the 12 paper cells.
+_FREE_POOL_MARGIN = Fraction(6, 5)
 
 #: Energy balance coefficients are scaled to integers by this factor.
 _ENERGY_SCALE = 10_000
@@ -764,6 +779,11 @@ class _Pool:
     groups: tuple[int, ...]
 
 
+#: A pool's search in :func:`relaxation_bound`: the pool, every AUV busy, the
+#: deterministic seconds, the plain walk alone, and its plain walk if searched.
+_Job = tuple[_Pool, bool, float, bool, WalkBound | None]
+
+
 def refuel_stops(
     instance: PlanningInstance, auvs: Collection[str], index: Mapping[str, int]
 ) -> tuple[tuple[int, int], ...]:
@@ -867,6 +887,8 @@ def _pool_bound(
     seed: int,
     nonempty: bool = False,
     refuel_legs: bool = True,
+    plain_only: bool = False,
+    plain: WalkBound | None = None,
 ) -> tuple[Fraction, WalkBound, int, int] | None:
     """``(sum_a T_a, walk bound, least refuels, runs)`` of a pool, ``None`` without walks.
 
@@ -876,6 +898,10 @@ def _pool_bound(
     With ``nonempty`` every AUV of the pool has a goal visit.  With
     ``refuel_legs`` the refuels sit on the walk's legs (:class:`RefuelTerms`);
     otherwise each costs the least detour ``delta`` of the module docstring.
+    With ``plain_only`` only the plain walk is searched (no store walk, no
+    refuels on the legs); ``plain`` is the plain walk's result of an earlier
+    search of this pool, taken instead of searching it again (its time
+    counts in ``time_limit``).
     """
     mission = instance.mission
     c = mission.constants
@@ -977,11 +1003,13 @@ def _pool_bound(
     walks_of = partial(
         walk_bound, starts, nodes, tc_index, runs, first, closure, seed=seed, nonempty=nonempty
     )
-    walk = walks_of(time_limit=time_limit)
+    walk = plain if plain is not None else walks_of(time_limit=time_limit)
     if walk is None:
         return None
     proven = walk.optimal
-    stores = _store_terms(instance, pool) if proven and tc_index is not None else None
+    stores = (
+        _store_terms(instance, pool) if proven and tc_index is not None and not plain_only else None
+    )
     if stores is not None and tc_index is not None:
         # each AUV's own stores: its runs come where they fill, in what the
         # plain walk left (the legs below get what this leaves, from its
@@ -1012,7 +1040,7 @@ def _pool_bound(
     length = walk.length + refuels * delta
     total = sigma * length + actions + sends * instance.send_duration() + refuels * per_refuel
     left = time_limit - walk.deterministic_time
-    if terms is not None and proven and left > 0.01:
+    if terms is not None and proven and left > 0.01 and not plain_only:
         # the refuels on the legs, in the budget the walks left (when the plain
         # walk could not be proven, neither can these), from the walk's proven
         # length as a floor: the walk's length holds their detours and own time
@@ -1122,7 +1150,12 @@ def relaxation_bound(
         and every AUV busy; only when some group is shared).  When the plain
         walk is proven, the walk that keeps the stores (where some store must
         be sent) has what it left of its share, and with ``refuel_legs`` the
-        walk with refuels on its legs has what is left then.
+        walk with refuels on its legs has what is left then.  The fleet's two
+        pools search their plain walks first; when the free pool's bound
+        (``sum / (K - 1)``) is :data:`_FREE_POOL_MARGIN` times the busy
+        pool's (``sum / K``) or more, the busy pool's further walks have what
+        both plain walks left of the two shares, and the free pool keeps its
+        plain walk's bound.
     seed
         CP-SAT's random seed.
     refuel_legs
@@ -1162,32 +1195,56 @@ def relaxation_bound(
     refuels: dict[str, int] = {}
     runs: dict[str, int] = {}
     # the pools: each AUV's forced groups, then (every AUV works, or at most
-    # K - 1 do: sum / K, sum / (K - 1)) the fleet's, free and busy
-    pools: list[tuple[_Pool, bool]] = [(_Pool((a,), tuple(forced[a])), False) for a in with_work]
+    # K - 1 do: sum / K, sum / (K - 1)) the fleet's, free and busy, by their
+    # plain walks first (the rest of their search below)
+    pools: list[_Job] = [(_Pool((a,), tuple(forced[a])), False, budget, False, None)
+                        for a in with_work]  # fmt: skip
     if pooled:
         fleet_pool = _Pool(working, tuple(sorted(who)))
-        pools += [(fleet_pool, False), (fleet_pool, True)]
+        pools += [(fleet_pool, False, budget, True, None), (fleet_pool, True, budget, True, None)]
 
-    def bound(job: tuple[_Pool, bool]) -> tuple[Fraction, WalkBound, int, int] | None:
-        pool, nonempty = job
+    def bound(job: _Job) -> tuple[Fraction, WalkBound, int, int] | None:
+        pool, nonempty, limit, plain_only, plain = job
         return _pool_bound(
             instance,
             pool,
             index,
             closure,
-            budget,
+            limit,
             seed,
             nonempty=nonempty,
             refuel_legs=refuel_legs,
+            plain_only=plain_only,
+            plain=plain,
         )
 
-    if workers > 1 and len(pools) > 1:
-        with ThreadPoolExecutor(
-            max_workers=min(workers, len(pools)), thread_name_prefix="cpfleet-relaxation"
-        ) as pool_threads:
-            bounded = list(pool_threads.map(bound, pools))
-    else:
-        bounded = [bound(job) for job in pools]
+    def bound_all(jobs: list[_Job]) -> list[tuple[Fraction, WalkBound, int, int] | None]:
+        if workers > 1 and len(jobs) > 1:
+            with ThreadPoolExecutor(
+                max_workers=min(workers, len(jobs)), thread_name_prefix="cpfleet-relaxation"
+            ) as pool_threads:
+                return list(pool_threads.map(bound, jobs))
+        return [bound(job) for job in jobs]
+
+    bounded = bound_all(pools)
+    if pooled:
+        # the fleet's store and leg walks: where the free pool's plain bound
+        # (sum / (K - 1)) lies _FREE_POOL_MARGIN above the busy pool's (sum /
+        # K), the busy pool's is the fleet's bound whatever the free pool's
+        # walks add, and the busy pool has both pools' budgets; otherwise each
+        # has its own, as it would without the plain walks first
+        k = len(working)
+        plain_free, plain_busy = bounded[len(with_work) :]
+        if plain_free is not None and plain_busy is not None:
+            free_walk, busy_walk = plain_free[1], plain_busy[1]
+            if plain_free[0] * k >= _FREE_POOL_MARGIN * plain_busy[0] * (k - 1):
+                rest: list[_Job] = [(fleet_pool, True, 2 * budget - free_walk.deterministic_time,
+                         False, busy_walk)]  # fmt: skip
+                bounded[-1:] = bound_all(rest)
+            else:
+                rest = [(fleet_pool, False, budget, False, free_walk),
+                        (fleet_pool, True, budget, False, busy_walk)]  # fmt: skip
+                bounded[-2:] = bound_all(rest)
     spent = sum((found[1].deterministic_time for found in bounded if found is not None), 0.0)
     for a, found in zip(with_work, bounded, strict=False):
         if found is None:
