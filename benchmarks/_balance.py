@@ -65,7 +65,7 @@ from __future__ import annotations
 import heapq
 import math
 from collections.abc import Collection, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 
 import numpy as np
@@ -105,12 +105,15 @@ class BalancedAllocation:
         Whether CP-SAT proved it the model's least.
     deterministic_time
         CP-SAT's deterministic seconds.
+    values
+        The value of every model variable, in the model's order.
     """
 
     groups: Mapping[str, tuple[int, ...]]
     estimate: Fraction
     optimal: bool
     deterministic_time: float
+    values: tuple[int, ...] = ()
 
 
 def _tree(points: Sequence[int], closure: np.ndarray) -> list[float]:
@@ -222,10 +225,10 @@ def _solve(
     time_limit: float,
     seed: int,
     fixed: Mapping[str, Collection[int]] | None,
-    hint: Mapping[str, Collection[int]] | None = None,
+    hint: Sequence[int] = (),
 ) -> BalancedAllocation | None:
-    """The model of the module docstring (``x`` fixed to ``fixed``, or hinted at
-    ``hint``, when given)."""
+    """The model of the module docstring (``x`` fixed to ``fixed`` when given;
+    ``hint`` a value for every variable, a solution of the model)."""
     auvs = list(instance.auvs)
     tc_name = instance.transmission_centre
     zone_of = _zones(instance)
@@ -348,14 +351,14 @@ def _solve(
                 continue
             if fixed is not None:
                 model.add(take[g, a.name] == int(g in fixed.get(a.name, ())))
-            elif hint is not None:
-                model.add_hint(take[g, a.name], int(g in hint.get(a.name, ())))
     for z in range(zones):
         model.add(
             cp_model.LinearExpr.sum([share_of[a.name, z] for a in auvs])
             >= math.floor(shared[z] * _CM)
         )
     model.minimize(makespan)
+    for i, value in enumerate(hint):
+        model.add_hint(model.get_int_var_from_proto_index(i), value)
     solver = new_solver(time_limit, seed=seed, deterministic=True)
     status = run_solver(solver, model)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
@@ -373,6 +376,7 @@ def _solve(
         estimate=Fraction(round(solver.objective_value), _MS),
         optimal=status == cp_model.OPTIMAL,
         deterministic_time=float(solver.deterministic_time),
+        values=tuple(int(v) for v in solver.response_proto.solution),
     )
 
 
@@ -388,10 +392,19 @@ def balanced_allocation(
     ``None`` with fewer than two AUVs, without a TC, when some group's
     waypoint has no region, or when CP-SAT finds no solution in its budget.
     CP-SAT runs one worker with seed ``seed``, so the allocation is
-    reproducible.  ``hint`` (an allocation, e.g. the first) is CP-SAT's
-    first assignment of the groups.
+    reproducible.  With ``hint`` (an allocation, e.g. the first) the model is
+    first solved with the groups fixed to it, in a quarter of the budget, and
+    that solution is the search's first.
     """
-    return _solve(instance, time_limit, seed, None, hint)
+    if hint is None:
+        return _solve(instance, time_limit, seed, None)
+    start = _solve(instance, time_limit / 4, seed, hint)
+    if start is None:
+        return _solve(instance, time_limit, seed, None)
+    found = _solve(instance, time_limit - start.deterministic_time, seed, None, start.values)
+    if found is None or found.estimate > start.estimate:
+        return start  # the search did not keep its first solution
+    return replace(found, deterministic_time=found.deterministic_time + start.deterministic_time)
 
 
 def allocation_estimate(

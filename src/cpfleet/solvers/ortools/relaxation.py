@@ -309,11 +309,12 @@ _EXACT_SUBSET_CUTS = 0
 
 #: How far above the busy pool's plain bound (every AUV works, ``sum / K``)
 #: the free pool's (``sum / (K - 1)``) must lie for the busy pool to have the
-#: free pool's budget too (see :func:`relaxation_bound`).  The busy pool's
-#: store and leg walks raised its plain bound by up to 9.7 % on the paper cells
-#: with 2 and 3 AUVs and 8 generated missions (30 s budgets), so its bound stays
-#: below the free pool's plain one; the free pool's lay 1.24 to 1.92 times
-#: above on the 12 paper cells.
+#: free pool's budget too (see :func:`relaxation_bound`).  Measured with the
+#: budget of a 30 s solve on the 12 paper cells with 2 and 3 AUVs and 8
+#: generated missions: the busy pool's store and leg walks raised its plain
+#: bound by 0 to 10.5 %, so it stays below the free pool's plain bound; that
+#: lay 1.23 to 1.89 times above on the paper cells (0.89 to 1.92 on the
+#: generated missions).
 _FREE_POOL_MARGIN = Fraction(6, 5)
 
 #: Energy balance coefficients are scaled to integers by this factor.
