@@ -68,6 +68,7 @@ from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
 
+import networkx as nx
 import numpy as np
 from ortools.sat.python import cp_model
 
@@ -117,18 +118,14 @@ class BalancedAllocation:
 
 
 def _tree(points: Sequence[int], closure: np.ndarray) -> list[float]:
-    """The edges of a minimum spanning tree over ``points`` (Prim's algorithm)."""
-    left = sorted(set(points))
-    if len(left) <= 1:
-        return []
-    best = {p: float(closure[left[0], p]) for p in left[1:]}
-    edges: list[float] = []
-    while best:
-        p = min(best, key=lambda q: (best[q], q))
-        edges.append(best.pop(p))
-        for q in best:
-            best[q] = min(best[q], float(closure[p, q]))
-    return edges
+    """The edge lengths of a minimum spanning tree over ``points`` (networkx)."""
+    nodes = sorted(set(points))
+    graph = nx.Graph()
+    graph.add_nodes_from(nodes)
+    graph.add_weighted_edges_from(
+        (p, q, float(closure[p, q])) for i, p in enumerate(nodes) for q in nodes[i + 1 :]
+    )
+    return [d["weight"] for _, _, d in nx.minimum_spanning_edges(graph, data=True)]
 
 
 def zone_walks(
