@@ -26,12 +26,11 @@ fixes each stage's work from the time limit and the mission alone:
    :data:`_IMPROVE_PATIENCE` iterations without a new best or at the lower
    bound, as ``workers`` independent chains (each a process but the first)
    when the work is at least :data:`_CHAIN_MIN_WORK`; in ``joint`` mode
-   first the search ``ga`` mode runs (within the goal
-   allocation, from the same start), then one across the AUVs for
-   :data:`_JOINT_IMPROVE_SHARE` of the seconds (its odd chains from the best
+   first a search within the goal allocation from ``ga`` mode's start for
+   :data:`_JOINT_WITHIN_SHARE` of the seconds, then one across the AUVs for
+   :data:`_JOINT_IMPROVE_SHARE` (its odd chains from the best
    plan so far, the others from the first allocation's constructed plan,
-   :func:`_search_start`), so that ``joint`` mode keeps
-   ``ga`` mode's improved plan; then the polish, a relocation descent
+   :func:`_search_start`); then the polish, a relocation descent
    from the best plan so far (:data:`_POLISH_SHARE`, with a search across
    the AUVs :data:`_JOINT_POLISH_SHARE`; where CP-SAT's proofs do not hold
    under the domain, what CP-SAT would have had but
@@ -402,8 +401,24 @@ _IMPROVE_SHARE = 0.6
 #: problem_4 with 2 AUVs 21 867 -> 21 773, problem_6 with 2 AUVs
 #: 25 378 -> 25 116); every chain from the best plan lengthened 3
 #: (problem_2 with 2 AUVs 15 438 -> 15 944, problem_4 with 3 AUVs
-#: 15 079 -> 15 642, problem_5 with 2 AUVs 23 114 -> 23 545).
-_JOINT_IMPROVE_SHARE = 0.30
+#: 15 079 -> 15 642, problem_5 with 2 AUVs 23 114 -> 23 545).  0.30 until
+#: the search within the allocation gave it 0.25 of its 0.6
+#: (:data:`_JOINT_WITHIN_SHARE`).
+_JOINT_IMPROVE_SHARE = 0.55
+
+#: In ``joint`` mode with a search across the AUVs, the share of the search
+#: within the allocation before it (``ga`` mode's search, from its start, in
+#: less than :data:`_IMPROVE_SHARE`).  So ``joint`` mode no longer repeats
+#: ``ga`` mode's search: that it is never worse is measured, not built in.
+#: Against 0.6 (with 0.30 across) on the 12 paper cells with 2 and 3 AUVs
+#: (30 s, 2 workers, seed 0, no ceiling, domain energy model), with the search
+#: across the AUVs taking what it gives up: 0.45 shorter in 3 (problem_4 with
+#: 3 AUVs 15 005 -> 14 660 s, problem_4 with 2 AUVs 21 773 -> 21 443), never
+#: longer; 0.40 the same 3; 0.35 shorter in 6 (problem_2 with 2 AUVs
+#: 15 438 -> 14 443, problem_6 with 2 AUVs 24 528 -> 24 158, problem_5 with 2
+#: AUVs 23 114 -> 22 953, and the 3), never longer; 0.30 shorter in 6 but
+#: problem_6 with 2 AUVs 24 528 -> 25 282, above ``ga`` mode's 24 877.
+_JOINT_WITHIN_SHARE = 0.35
 
 #: Share of the planned seconds for the polish that follows the searches: a
 #: relocation descent (``descent_share=1``, see "Descent" in
@@ -427,7 +442,7 @@ _JOINT_IMPROVE_SHARE = 0.30
 _POLISH_SHARE = 0.20
 
 #: In ``joint`` mode with a search across the AUVs, the polish's share (it and
-#: the search across, 0.30 since, share what the search across had alone).
+#: the search across shared what the search across had alone, 0.35).
 _JOINT_POLISH_SHARE = 0.05
 
 #: Where CP-SAT's optimum, bound and infeasibility do not hold under the
@@ -1126,13 +1141,12 @@ def solve(
 
     # improve: adaptive large-neighbourhood search over the routes, a fixed
     # amount of work (reproducible), stopped early only at the deadline.
-    # In joint mode a search within the goal allocation comes first, from the
-    # same start: the one ga mode runs, so that joint mode keeps its plan;
-    # then one across the AUVs in its own, smaller share (its odd chains from
-    # the best plan so far, its even ones from the first allocation's
-    # constructed plan: _search_start), unless no
-    # group may move (one AUV): it would repeat the first, and the polish and
-    # CP-SAT keep ga mode's shares.
+    # In joint mode a search within the goal allocation comes first, from
+    # ga mode's start, in a smaller share than ga mode's; then one across the
+    # AUVs in the larger share (its odd chains from the best plan so far, its
+    # even ones from the first allocation's constructed plan: _search_start),
+    # unless no group may move (one AUV): it would repeat the first, which
+    # then has ga mode's share, and the polish and CP-SAT keep ga mode's.
     searched = 0.0  # the shares of the planned seconds the searches were given
     # CP-SAT's route model has no pure navigations nor fills: its optimum,
     # bound and infeasibility hold under the domain only when they cannot help
@@ -1146,7 +1160,8 @@ def solve(
             within = allocation.allowed()
             searches = [(within, _IMPROVE_SHARE, False)]
             if _as_sets(within) != _as_sets(allowed):
-                searches.append((allowed, _JOINT_IMPROVE_SHARE, False))
+                searches = [(within, _JOINT_WITHIN_SHARE, False),
+                            (allowed, _JOINT_IMPROVE_SHARE, False)]  # fmt: skip
         # polish: the relocation descent from the best plan of the searches
         # (with one search, ga mode's share, so that joint mode repeats ga's)
         polish_share = _JOINT_POLISH_SHARE if len(searches) > 1 else _POLISH_SHARE

@@ -197,9 +197,11 @@ def test_a_further_allocation_is_taken_when_better_at_both_ends(
 
 
 def test_joint_mode_is_never_worse_than_ga_mode(monkeypatch: pytest.MonkeyPatch) -> None:
-    # joint mode's improvement stage first runs ga mode's search within the goal
-    # allocation (same start, seed and iterations), then its own across AUVs;
-    # before, problem_6 with 3 AUVs at 8 s gave 17 259 s in joint and 16 633 s in ga
+    # joint mode's improvement stage first searches within the goal allocation
+    # from ga mode's start (in a smaller share than ga mode's), then across the
+    # AUVs, so this holds by measurement, not by construction; before joint
+    # mode searched within the allocation, problem_6 with 3 AUVs at 8 s gave
+    # 17 259 s in joint and 16 633 s in ga
     monkeypatch.setattr(importlib.import_module("cpfleet.budget"), "time", _FrozenTime())
     mission = load_preset("problem_6", 3)
     ga = solve(mission, mode="ga", time_limit=8, seed=0, workers=1, energy_model="domain")
