@@ -225,6 +225,34 @@ def test_fleet_bound_is_at_most_the_joint_optimum() -> None:
     assert relax_ga.makespan == max(relax_ga.per_auv.values()) <= best_ga
 
 
+def test_the_data_goal_bounds_by_the_auv_whose_route_gains_least_by_sending() -> None:
+    # neither AUV's store forces a send, but the data goal needs one: whichever
+    # AUV sends sails to the TC, so the bound is the least over the AUVs of the
+    # route with a send beside the others' routes (brute force over every route)
+    goals = (("image", 1), ("explore", 2), ("image", 4), ("data", 0))
+    inst = compile_instance(tiny_mission(goals=goals, auvs=2, image_capacity=1))
+    ga = {"rexrov1": [0, 1], "rexrov2": [2]}
+    route = {(a, sends): brute_force_routes(inst, a, gs, transmits=sends)
+             for a, gs in ga.items() for sends in (False, True)}  # fmt: skip
+    best = min(
+        max(route["rexrov1", True], route["rexrov2", False]),
+        max(route["rexrov2", True], route["rexrov1", False]),
+    )
+    relax = relaxation_bound(inst, ga)
+    assert relax.runs == {"rexrov1": 0, "rexrov2": 0}  # no store forces a send
+    assert max(relax.per_auv.values()) < route["rexrov1", True]
+    assert relax.makespan == relax.sender <= best
+    assert relax.sender >= best * Fraction(99, 100)
+    # without a data goal no AUV need send
+    plain = compile_instance(tiny_mission(goals=goals[:3], auvs=2, image_capacity=1))
+    relax_plain = relaxation_bound(plain, ga)
+    assert relax_plain.sender == 0
+    assert relax_plain.makespan == max(relax_plain.per_auv.values())
+    # with a group open to both AUVs, one without forced groups may send: no such bound
+    open_ = relaxation_bound(inst, {"rexrov1": [0, 1, 2], "rexrov2": [2]})
+    assert open_.sender == 0
+
+
 def test_solve_cp_reports_at_least_the_relaxation_bound() -> None:
     inst = compile_instance(tiny_mission(**CASES["transmissions"]))  # type: ignore[arg-type]
     allowed = _everyone(inst)

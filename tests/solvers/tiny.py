@@ -21,7 +21,7 @@ from cpfleet.mission import (
 from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning.export import export_schedule
-from cpfleet.planning.instance import PlanningInstance
+from cpfleet.planning.instance import PlanningInstance, StepKind
 from cpfleet.planning.routes import evaluate_route
 from cpfleet.planning.schedule import Schedule, Step
 from cpfleet.resources import domain_path
@@ -112,14 +112,17 @@ def brute_force_goal_orders(
     return best
 
 
-def brute_force_routes(instance: PlanningInstance, auv: str, groups: Sequence[int]) -> Fraction:
+def brute_force_routes(
+    instance: PlanningInstance, auv: str, groups: Sequence[int], *, transmits: bool = False
+) -> Fraction:
     """Least exported makespan of one AUV over every route of ``groups``.
 
     Every order of the visits, and in every gap (after a visit) nothing, a
     transmission (of the image store, the sample store or both), a refuel, or
     a transmission and a refuel in either order; the route must pass
     :func:`~cpfleet.planning.routes.evaluate_route`.  Only for a handful of
-    groups (the routes grow as ``n! * 11**n``).
+    groups (the routes grow as ``n! * 11**n``).  With ``transmits`` only the
+    routes with a transmission count.
     """
     tc = instance.transmission_centre
     vehicle = instance.mission.auv(auv)
@@ -163,6 +166,8 @@ def brute_force_routes(instance: PlanningInstance, auv: str, groups: Sequence[in
                 if not ok:
                     break
             if not ok or not evaluate_route(instance, auv, route).feasible:
+                continue
+            if transmits and not any(s.kind is StepKind.TRANSMIT for s in route):
                 continue
             schedule = Schedule(
                 {a.name: (tuple(route) if a.name == auv else ()) for a in instance.auvs}

@@ -110,6 +110,20 @@ pool's, the busy pool has the free pool's budget too.
 Per AUV, the groups only that AUV may perform (in ``ga`` mode: its whole
 allocation) give ``makespan >= T_a``.
 
+**The data goal.**  A ``data`` goal asks some AUV to transmit once, and an
+AUV's own ``T_a`` counts a send only where its stores force one.  Where
+every AUV that may transmit has forced groups, let ``S_a`` be ``T_a`` of a
+walk through its forced groups and the TC once more, maybe last (the send;
+first only where the AUV may do other groups before, or a store starts
+full), with the send's time and energy; ``S_a = T_a`` where a send is
+forced already.  Whichever AUV ``a`` sends, the others still do their
+forced groups, so
+
+.. math:: \\mathit{makespan} \\ge \\min_a \\max\\big(S_a,\\ \\max_{b \\ne a} T_b\\big)
+
+On the bundled ``demo`` mission in ``ga`` mode (where neither AUV's stores
+force a send) this raises the bound from 5 595 s to 6 203 s.
+
 Stores on the walk
 ------------------
 The ``N`` runs above may sit anywhere on the walk; in a route they come where
@@ -448,6 +462,8 @@ def walk_bound(
     seed: int = 0,
     nonempty: bool = False,
     extra_runs: int = 0,
+    send: bool = False,
+    send_first: bool = False,
     refuel: RefuelTerms | None = None,
     at_least: Fraction = Fraction(0),
     objective_at_least: Fraction = Fraction(0),
@@ -458,8 +474,10 @@ def walk_bound(
     visit group); the TC nodes (waypoint ``tc``) are never adjacent, never
     last, and never first unless ``first_run`` holds for that start.  With
     ``nonempty`` every walk visits a node.  ``extra_runs`` more TC nodes are
-    optional and may come last.  Returns ``None`` when no such walks exist
-    (TC nodes needed without a TC).
+    optional and may come last.  With ``send`` one more TC node is
+    mandatory and may come last (a transmission the data goal asks for), but
+    never first unless ``send_first`` or ``first_run`` holds for that start.
+    Returns ``None`` when no such walks exist (TC nodes needed without a TC).
 
     With ``refuel`` every leg into a node may carry a refuel at its detour,
     every TC node one refuel at ``2 d*(tc, k(tc))`` (between its sends), and
@@ -475,21 +493,22 @@ def walk_bound(
     worker for at most ``time_limit`` deterministic seconds, so the bound is
     reproducible, and its proven objective bound is returned.
     """
-    if runs > 0 and (tc is None or not nodes):
+    if (runs > 0 and (tc is None or not nodes)) or (send and tc is None):
         return None
     if tc is None or not nodes:
         extra_runs = 0
     k = len(starts)
     if k == 0:
-        return WalkBound(Fraction(0), True) if not nodes and runs == 0 else None
-    if not nodes and runs == 0:
+        return WalkBound(Fraction(0), True) if not nodes and runs == 0 and not send else None
+    if not nodes and runs == 0 and not send:
         return WalkBound(Fraction(0), True, refuels=0 if refuel is not None else None)
     if nonempty and len(nodes) < k:
         return None
-    labels = [*starts, *nodes, *([tc] * (runs + extra_runs) if tc is not None else [])]
+    sends = 1 if send else 0
+    labels = [*starts, *nodes, *([tc] * (runs + extra_runs + sends) if tc is not None else [])]
     walks = _WalkModel(refuel, _detour_table(refuel, closure, labels))
     model = walks.model
-    kinds = ["s"] * k + ["g"] * len(nodes) + ["t"] * runs + ["o"] * extra_runs
+    kinds = ["s"] * k + ["g"] * len(nodes) + ["t"] * runs + ["o"] * extra_runs + ["m"] * sends
     arcs: list[tuple[int, int, cp_model.LiteralT]] = []
     tc_present: list[cp_model.LinearExprT] = []
     for i, ki in enumerate(kinds):
@@ -508,10 +527,12 @@ def walk_bound(
                     continue  # a kept run is followed by a goal visit
                 if ki == "s" and nonempty:
                     continue
-            elif ki in "to" and kj in "to":
+            elif ki in "tom" and kj in "tom":
                 continue  # adjacent TC nodes are one run
             elif ki == "s" and kj in "to" and not first_run[i]:
                 continue  # nothing to send before the first visit
+            elif ki == "s" and kj == "m" and not (first_run[i] or send_first):
+                continue
             else:
                 d = float(closure[labels[i], labels[j]])
                 if not math.isfinite(d):
@@ -759,6 +780,10 @@ class RelaxationBound:
         The ASV's bound (:func:`asv_bound`) for ``fleet_refuels``.
     fleet_refuels
         Least refuels of the whole fleet.
+    sender
+        The data goal's bound (see "The data goal" in the module
+        docstring); 0 without a data goal or where an AUV that may send has
+        no forced groups.
     """
 
     makespan: Fraction
@@ -770,6 +795,7 @@ class RelaxationBound:
     deterministic_time: float = 0.0
     asv: Fraction = Fraction(0)
     fleet_refuels: int = 0
+    sender: Fraction = Fraction(0)
 
 
 @dataclass(frozen=True)
@@ -890,6 +916,8 @@ def _pool_bound(
     refuel_legs: bool = True,
     plain_only: bool = False,
     plain: WalkBound | None = None,
+    sender: bool = False,
+    send_first: bool = False,
 ) -> tuple[Fraction, WalkBound, int, int] | None:
     """``(sum_a T_a, walk bound, least refuels, runs)`` of a pool, ``None`` without walks.
 
@@ -902,7 +930,10 @@ def _pool_bound(
     With ``plain_only`` only the plain walk is searched (no store walk, no
     refuels on the legs); ``plain`` is the plain walk's result of an earlier
     search of this pool, taken instead of searching it again (its time
-    counts in ``time_limit``).
+    counts in ``time_limit``).  With ``sender`` (one AUV whose stores force
+    no send) the AUV transmits once, as the data goal asks of some AUV: its
+    walk passes the TC once more, maybe last (first only with
+    ``send_first``), and no store walk is searched.
     """
     mission = instance.mission
     c = mission.constants
@@ -939,6 +970,9 @@ def _pool_bound(
     sends = sends_img + sends_smp
     if k > 1 and sends == 0 and instance.needs_transmission:
         sends = 1  # someone sends once (possibly as the last step: no run needed)
+    sender = sender and k == 1 and sends == 0 and tc is not None
+    if sender:
+        sends = 1  # this AUV sends once (the walk's TC node below)
     # every send empties a full store, so a pool sends at most this often
     most_sends = (init_img + most_img) // floor_img if floor_img > 0 else 0
     most_sends += (init_smp + most_smp) // floor_smp if floor_smp > 0 else 0
@@ -967,7 +1001,7 @@ def _pool_bound(
             instance.groups[g].waypoint != v.start or (o is not None and o.must_navigate_in)
             for g in pool.groups
             for o in [instance.option(v.name, g)]
-        ) or (runs > 0 and tc != v.start)
+        ) or ((runs > 0 or sender) and tc != v.start)
         if navigates:
             most = _most_at_one_waypoint(instance, pool.auvs, pool.groups, lambda o: o.energy_used)
             final = max(
@@ -1002,14 +1036,26 @@ def _pool_bound(
     tc_index = index[tc] if tc is not None else None
     # the pool's walks through its starts, groups and runs
     walks_of = partial(
-        walk_bound, starts, nodes, tc_index, runs, first, closure, seed=seed, nonempty=nonempty
+        walk_bound,
+        starts,
+        nodes,
+        tc_index,
+        runs,
+        first,
+        closure,
+        seed=seed,
+        nonempty=nonempty,
+        send=sender,
+        send_first=send_first,
     )
     walk = plain if plain is not None else walks_of(time_limit=time_limit)
     if walk is None:
         return None
     proven = walk.optimal
     stores = (
-        _store_terms(instance, pool) if proven and tc_index is not None and not plain_only else None
+        _store_terms(instance, pool)
+        if proven and tc_index is not None and not plain_only and not sender
+        else None
     )
     if stores is not None and tc_index is not None:
         # each AUV's own stores: its runs come where they fill, in what the
@@ -1272,7 +1318,33 @@ def relaxation_bound(
     elif working and working[0] in refuels:
         least = max(least, refuels[working[0]])
     asv = asv_bound(instance, least)
-    best = max([fleet, asv, *per_auv.values()], default=Fraction(0))
+    sender = Fraction(0)
+    capable = [v.name for v in instance.auvs if instance.can_transmit(v.name)]
+    if instance.needs_transmission and capable and all(a in per_auv for a in capable):
+        # some AUV sends (an AUV without forced groups bounds nothing here):
+        # the AUVs whose own bound has no send search their walks with one in
+        # what is left of the budget (one-AUV walks, most of a handful of nodes)
+        senders = [a for a in capable if not runs[a]]
+        left = max(0.01, time_limit - spent) / max(1, len(senders))
+        with_send = {a: per_auv[a] for a in capable}
+        for a in senders:
+            found_send = _pool_bound(
+                instance, _Pool((a,), tuple(forced[a])), index, closure, left, seed,
+                nonempty=False, refuel_legs=refuel_legs, plain_only=False, plain=None,
+                sender=True,
+                # an AUV that may do more than its forced groups may send after those
+                send_first=any(a in names and len(names) > 1 for names in who.values()),
+            )  # fmt: skip
+            if found_send is None:
+                with_send[a] = Fraction(0)  # no bound from it
+                continue
+            spent += found_send[1].deterministic_time
+            with_send[a] = max(with_send[a], found_send[0])
+        # whichever AUV sends, the others still do their own groups
+        sender = min(
+            max([with_send[a], *(t for b, t in per_auv.items() if b != a)]) for a in capable
+        )
+    best = max([fleet, asv, sender, *per_auv.values()], default=Fraction(0))
     return RelaxationBound(
         makespan=best,
         fleet=fleet,
@@ -1283,6 +1355,7 @@ def relaxation_bound(
         deterministic_time=spent,
         asv=asv,
         fleet_refuels=least,
+        sender=sender,
     )
 
 
