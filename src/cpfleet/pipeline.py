@@ -1172,6 +1172,7 @@ def solve(
         searches.append((allowed, polish_share, True))
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
+        across_search = len(searches) > 2  # within, across, the polish
         for index, (search_allowed, share, polish) in enumerate(searches):
             work = improve_work(share * planned)
             if work > 0 and stop_requested():
@@ -1207,6 +1208,11 @@ def solve(
                         target=float(bound),
                         max_work=work,
                         descent_share=1.0 if polish else 0.0,
+                        # with a search across the AUVs only the polish hands
+                        # the send over: the search across would start from a
+                        # plan whose send it keeps on the AUV it was handed to
+                        # (measured on the demo: 5 533.0 -> 5 785.6 s)
+                        hand_send=polish or not across_search,
                     ),
                     progress=lambda _it, makespan: report("improve", float(makespan), None),
                 )

@@ -10,8 +10,8 @@ What the bound and "optimal" are relative to
 --------------------------------------------
 In ``ga`` mode every AUV may only do the goals of the chosen allocation, so
 the lower bound, the gap and ``optimal`` hold *for that allocation*: another
-allocation may have a shorter plan (the ``demo`` preset: ``optimal`` at
-7111.4 s in ``ga`` mode, 6764.8 s in ``joint`` mode).  In ``joint`` mode they
+allocation may have a shorter plan (the ``demo`` preset: 6263.5 s in ``ga``
+mode, within 1 % of its allocation's bound, 5533.0 s in ``joint`` mode).  In ``joint`` mode they
 hold over every allocation.  :attr:`Result.bound_scope` names it, the summary
 says "optimal for its allocation", and the report has ``bound_scope``.
 

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 from missions import spy_chain_processes
@@ -162,6 +163,35 @@ def test_improves_a_single_auv_route_and_stays_valid(single: Case) -> None:
     assert names <= set(result.operators)
     assert sum(result.operators[f"destroy:{d}"].used for d in DESTROY_OPERATORS) == 300
     assert sum(result.operators[f"repair:{r}"].used for r in REPAIR_OPERATORS) == 300
+
+
+def _senders(schedule: Schedule) -> list[str]:
+    return [a for a, r in schedule.routes.items() if any(s.kind is StepKind.TRANSMIT for s in r)]
+
+
+def test_the_send_is_handed_to_the_auv_whose_route_it_lengthens_least(demo: Case) -> None:
+    # in the demo no store forces a send; the constructive plan has rexrov2 make
+    # the data goal's, rexrov1 can after a fill (extra takes) and ends sooner
+    assert _senders(demo.start) == ["rexrov2"]
+    allowed = demo.allocation.allowed()
+
+    def search(**params: Any) -> ImproveResult:
+        return improve_schedule(
+            demo.instance, demo.start, allowed=allowed, seed=0, iterations=0,
+            params=ImproveParameters(fills=True, **params),
+        )  # fmt: skip
+
+    handed = search()
+    assert _senders(handed.schedule) == ["rexrov1"]
+    assert any(s.kind is StepKind.FILL for s in handed.schedule.routes["rexrov1"])
+    assert handed.makespan < handed.start_makespan * 0.9
+    _assert_valid(demo, handed)
+    assert _routes(search().schedule) == _routes(handed.schedule)  # reproducible
+    kept = search(hand_send=False)
+    assert _senders(kept.schedule) == ["rexrov2"] and kept.makespan == kept.start_makespan
+    # without fills rexrov1 cannot fill its store to send: nothing is handed over
+    plain = improve_schedule(demo.instance, demo.start, allowed=allowed, seed=0, iterations=0)
+    assert _senders(plain.schedule) == ["rexrov2"]
 
 
 def test_local_search_option_keeps_the_result_valid(single: Case) -> None:

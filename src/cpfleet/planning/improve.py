@@ -87,6 +87,18 @@ ASV timetable
     iteration each route of the start is planned so once, in fleet order
     (kept when the dispatch is shorter).  Measured on problem_1 with 2 AUVs
     in ga mode (16 s of work, one chain): 12 871 to 12 671 s.
+Sender
+    A mission with a data goal needs one send.  The AUV that makes it stays
+    the one the start gives it while it can (its orders are re-planned with
+    the send), and another AUV's changed route takes it over only when that
+    one's can no longer send.  So where only one AUV sends, with
+    ``hand_send`` each chain first tries the send on each other AUV in fleet
+    order (both routes re-planned, timed by the exact dispatch) and keeps
+    the first that shortens the plan.  An AUV whose visits fill no store
+    exactly needs a fill to send, so only chains that plan with fills hand
+    the send to it.  Measured on the bundled ``demo`` mission (``ga`` mode,
+    30 s, 2 workers), where neither AUV's stores force a send: rexrov1
+    sending after a fill instead of rexrov2, 7 111.4 s to 6 263.5 s.
 Evaluation
     The objective is the exact makespan of the exported plan: an integer
     millisecond replica of :func:`~cpfleet.planning.export.export_schedule`'s
@@ -306,6 +318,9 @@ class ImproveParameters:
         Whether the station programme may top a store up before any send
         (:class:`~cpfleet.planning.heuristic.RoutePlanner`'s ``fills``).
         Without, only where the start schedule has fills.
+    hand_send
+        Whether each chain first tries the data goal's send on the other
+        AUVs where only one sends (see "Sender" in the module docstring).
     """
 
     min_remove: int = 2
@@ -332,6 +347,7 @@ class ImproveParameters:
     descent_share: float = 0.0
     descent_window: int = 8
     fills: bool = False
+    hand_send: bool = True
 
 
 @dataclass(frozen=True)
@@ -1276,6 +1292,8 @@ class _Chain:
         p = self.params
         if self.timetables and self.visits:
             self._coordinate()
+        if self.visits and p.hand_send:
+            self._hand_send()
         base = float(self.best_key[0])
         t0 = p.start_temperature * base / math.log(2)
         t1 = p.end_temperature * base / math.log(2)
@@ -1364,6 +1382,31 @@ class _Chain:
             )
             if candidate.cost < cur.cost:
                 self._offer(candidate, 0.0, 0)
+
+    def _hand_send(self) -> None:
+        """The data goal's send by each other AUV in turn, where only one AUV
+        sends; the first that shortens the plan is kept (the search keeps
+        which AUV sends, see "Sender" in the module docstring)."""
+        cur = self.current
+        sending = [a for a in self.names if any(s.kind is StepKind.TRANSMIT for s in cur.routes[a])]
+        if len(sending) != 1 or not cur.must[sending[0]]:
+            return
+        a = sending[0]
+        for b in self.names:
+            if b == a or not cur.orders[b] or not self.instance.can_transmit(b):
+                continue
+            must = {**cur.must, a: False, b: True}
+            routes, plans = dict(cur.routes), dict(cur.plans)
+            for c in (a, b):
+                steps, _, plan = self._plan(c, cur.orders[c], must[c])
+                if steps is None:
+                    break
+                routes[c], plans[c] = steps, plan
+            else:
+                candidate = self._dispatched(cur.orders, routes, plans, must, [a, b])
+                if (candidate.makespan, candidate.cost) < (cur.makespan, cur.cost):
+                    self._offer(candidate, 0.0, 0)
+                    return
 
     def _local_search(self, iteration: int, auvs: list[str]) -> None:
         """2-opt / or-opt on travel times of the best's routes, evaluated exactly."""
