@@ -189,9 +189,16 @@ def test_the_send_is_handed_to_the_auv_whose_route_it_lengthens_least(demo: Case
     assert _routes(search().schedule) == _routes(handed.schedule)  # reproducible
     kept = search(hand_send=False)
     assert _senders(kept.schedule) == ["rexrov2"] and kept.makespan == kept.start_makespan
-    # without fills rexrov1 cannot fill its store to send: nothing is handed over
+    # a chain without fills plans rexrov1's route with them once the send needs one
     plain = improve_schedule(demo.instance, demo.start, allowed=allowed, seed=0, iterations=0)
-    assert _senders(plain.schedule) == ["rexrov2"]
+    assert _senders(plain.schedule) == ["rexrov1"]
+    assert plain.makespan < plain.start_makespan * 0.9
+    _assert_valid(demo, plain)
+    # and searches on with them
+    searched = improve_schedule(demo.instance, demo.start, allowed=allowed, seed=0, iterations=200)
+    assert searched.makespan <= plain.makespan
+    assert _senders(searched.schedule) == ["rexrov1"]
+    _assert_valid(demo, searched)
 
 
 def test_local_search_option_keeps_the_result_valid(single: Case) -> None:
@@ -645,7 +652,8 @@ def test_the_descent_tries_the_route_that_ends_last_first(
         return evaluate(self, orders)
 
     monkeypatch.setattr(improve_module._Chain, "_evaluate", spy)
-    params = ImproveParameters(max_work=10**9, descent_share=1.0, descent_window=2)
+    # the start's send stays with rexrov2, so that rexrov2's route ends last
+    params = ImproveParameters(max_work=10**9, descent_share=1.0, descent_window=2, hand_send=False)
     result = improve_schedule(
         demo.instance, demo.start, allowed=demo.allocation.allowed(), seed=0,
         iterations=10**6, params=params,

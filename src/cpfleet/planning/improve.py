@@ -95,10 +95,11 @@ Sender
     ``hand_send`` each chain first tries the send on each other AUV in fleet
     order (both routes re-planned, timed by the exact dispatch) and keeps
     the first that shortens the plan.  An AUV whose visits fill no store
-    exactly needs a fill to send, so only chains that plan with fills hand
-    the send to it.  Measured on the bundled ``demo`` mission (``ga`` mode,
-    30 s, 2 workers), where neither AUV's stores force a send: rexrov1
-    sending after a fill instead of rexrov2, 7 111.4 s to 6 263.5 s.
+    exactly needs a fill to send: a chain that plans without fills then
+    plans that AUV's route with them, and from then on all its orders.
+    Measured on the bundled ``demo`` mission (``ga`` mode, 30 s), where
+    neither AUV's stores force a send: rexrov1 sending after a fill instead
+    of rexrov2, 7 111.4 s to 6 263.5 s.
 Evaluation
     The objective is the exact makespan of the exported plan: an integer
     millisecond replica of :func:`~cpfleet.planning.export.export_schedule`'s
@@ -734,6 +735,7 @@ class _Chain:
         # the wide search for pure navigations only where the start needs them
         # (elsewhere it lets the search wander into routes with detours)
         wide = any(s.kind is StepKind.NAVIGATE for r in routes.values() for s in r)
+        self.wide = wide
         # fills everywhere when asked, or when the start needs them
         fills = params.fills or any(s.kind is StepKind.FILL for r in routes.values() for s in r)
         self.planners = {
@@ -1397,15 +1399,27 @@ class _Chain:
                 continue
             must = {**cur.must, a: False, b: True}
             routes, plans = dict(cur.routes), dict(cur.plans)
+            filling: RoutePlanner | None = None  # b's planner with fills, where needed
             for c in (a, b):
                 steps, _, plan = self._plan(c, cur.orders[c], must[c])
+                if steps is None and c == b and not self.planners[b].fills:
+                    # b's visits may fill no store exactly: a fill lets it send
+                    filling = RoutePlanner(self.instance, b, fallback=self.wide, fills=True)
+                    plan = filling.stations(cur.orders[b], True)
+                    self.evaluations += 1
+                    self.work += plan.work
+                    steps = plan.steps
                 if steps is None:
                     break
                 routes[c], plans[c] = steps, plan
             else:
                 candidate = self._dispatched(cur.orders, routes, plans, must, [a, b])
                 if (candidate.makespan, candidate.cost) < (cur.makespan, cur.cost):
-                    self._offer(candidate, 0.0, 0)
+                    outcome, _ = self._offer(candidate, 0.0, 0)
+                    if outcome != -1 and filling is not None:
+                        # b's route has a fill: its orders are planned with fills on
+                        self.planners[b] = filling
+                        self.cache = {k: v for k, v in self.cache.items() if k[0] != b}
                     return
 
     def _local_search(self, iteration: int, auvs: list[str]) -> None:
