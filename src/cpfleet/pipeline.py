@@ -1383,13 +1383,20 @@ def solve(
     makespan, solver, schedule, exported = candidates[0]
     plan = exported.plan
     status = Status.FEASIBLE
-    if cp_status == "optimal" and any(c[1] == "cp-sat" and c[0] >= makespan for c in candidates):
+    cp_best = min((c[0] for c in candidates if c[1] == "cp-sat"), default=None)
+    if cp_status == "optimal" and cp_best is not None and cp_best >= makespan:
         if beyond_cp is None:
             status = Status.OPTIMAL
-        elif makespan > bound:
+        elif makespan > bound and cp_best == makespan:
             reasons.append(
                 "CP-SAT proved the plan optimal among plans without pure navigations and "
                 f"fills; not proven under the domain, where they may help ({beyond_cp})"
+            )
+        elif makespan > bound:
+            reasons.append(
+                f"CP-SAT proved {float(cp_best):.3f} s optimal among plans without pure "
+                "navigations and fills; the plan is shorter, and not proven optimal under "
+                f"the domain ({beyond_cp})"
             )
     if makespan <= bound:
         status = Status.OPTIMAL

@@ -21,6 +21,7 @@ from cpfleet.planning.diagnosis import fill_gain, navigation_gain
 from cpfleet.planning.export import export_schedule
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import compile_instance
+from cpfleet.result import Status
 from cpfleet.scenarios import generate, load_preset
 
 
@@ -309,3 +310,18 @@ def test_each_search_starts_where_it_should() -> None:
     assert _search_start(False, 1, best, start, first) is first
     assert _search_start(False, 0, best, start, first) is start
     assert _search_start(False, 1, best, start, None) is start
+
+
+def test_a_plan_shorter_than_cp_sats_optimum_is_not_called_its_optimum(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # the demo in ga mode: CP-SAT's model (no fills) proves rexrov2's send
+    # optimal, the search hands the send to rexrov1 after a fill, shorter
+    monkeypatch.setattr(importlib.import_module("cpfleet.budget"), "time", _FrozenTime())
+    result = solve(load_preset("demo"), mode="ga", time_limit=8, seed=0, workers=1)
+    assert result.makespan_exact is not None and result.makespan_exact < Fraction("7111.4")
+    assert result.status is Status.FEASIBLE and result.plan_valid is True
+    assert result.reason is not None
+    assert "CP-SAT proved 7111.400 s optimal among plans without" in result.reason
+    assert "the plan is shorter" in result.reason
+    assert result.lower_bound <= result.makespan_exact
