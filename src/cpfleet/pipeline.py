@@ -1156,15 +1156,17 @@ def solve(
     elif "improve" in stages and heuristic_schedule is not None:
         # (allowed groups, share of the planned seconds, polish)
         searches = [(allowed, _IMPROVE_SHARE, False)]
+        across_search = False  # joint mode's search across the AUVs after the one within
         if mode != "ga":
             within = allocation.allowed()
             searches = [(within, _IMPROVE_SHARE, False)]
             if _as_sets(within) != _as_sets(allowed):
+                across_search = True
                 searches = [(within, _JOINT_WITHIN_SHARE, False),
                             (allowed, _JOINT_IMPROVE_SHARE, False)]  # fmt: skip
         # polish: the relocation descent from the best plan of the searches
         # (with one search, ga mode's share, so that joint mode repeats ga's)
-        polish_share = _JOINT_POLISH_SHARE if len(searches) > 1 else _POLISH_SHARE
+        polish_share = _JOINT_POLISH_SHARE if across_search else _POLISH_SHARE
         if beyond_cp is not None:
             # CP-SAT can only add plans: the polish has most of its share
             taken = sum(share for _, share, _ in searches)
@@ -1172,7 +1174,6 @@ def solve(
         searches.append((allowed, polish_share, True))
         start_schedule = heuristic_schedule
         best_alns: Fraction | None = None
-        across_search = len(searches) > 2  # within, across, the polish
         for index, (search_allowed, share, polish) in enumerate(searches):
             work = improve_work(share * planned)
             if work > 0 and stop_requested():

@@ -656,6 +656,11 @@ class _Clock:
         return max(ends, default=0), ends
 
 
+def _transmits(route: Sequence[Step]) -> bool:
+    """Whether ``route`` sends at the transmission centre."""
+    return any(s.kind is StepKind.TRANSMIT for s in route)
+
+
 def schedule_makespan_ms(instance: PlanningInstance, schedule: Schedule) -> int:
     """Makespan in milliseconds of ``schedule`` exported in dispatch order.
 
@@ -772,7 +777,7 @@ class _Chain:
         )
         needs = instance.needs_transmission
         first_sender = next(
-            (a for a in self.names if any(s.kind is StepKind.TRANSMIT for s in start_routes[a])),
+            (a for a in self.names if _transmits(start_routes[a])),
             None,
         )
         must = {a: needs and a == first_sender for a in self.names}
@@ -1180,9 +1185,7 @@ class _Chain:
                 return None
             routes[a] = steps
             plans[a] = plan
-        if self.instance.needs_transmission and not any(
-            s.kind is StepKind.TRANSMIT for a in self.names for s in routes[a]
-        ):
+        if self.instance.needs_transmission and not any(_transmits(routes[a]) for a in self.names):
             chosen: tuple[float, str, tuple[Step, ...], StationPlan | None] | None = None
             for a in changed:
                 if not self.instance.can_transmit(a):
@@ -1390,7 +1393,7 @@ class _Chain:
         sends; the first that shortens the plan is kept (the search keeps
         which AUV sends, see "Sender" in the module docstring)."""
         cur = self.current
-        sending = [a for a in self.names if any(s.kind is StepKind.TRANSMIT for s in cur.routes[a])]
+        sending = [a for a in self.names if _transmits(cur.routes[a])]
         if len(sending) != 1 or not cur.must[sending[0]]:
             return
         a = sending[0]
