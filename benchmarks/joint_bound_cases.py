@@ -37,13 +37,15 @@ the fleet bound of :func:`~cpfleet.solvers.ortools.relaxation.relaxation_bound`
 (every group open to every AUV, ``--relaxation-time`` deterministic
 seconds, as a 30 s solve has), ``S_1``, ``S_2`` (CP-SAT's proven bound and
 its best solution: no proof of this model can exceed that solution) and the
-split's bound ``min(S_1, S_2)``.  Every figure comes from
+split's bound ``min(S_1, S_2)``.  With ``--weights w ...`` S2 is also bounded
+by a Lagrangian split of its maximum, ``w T_b + (1 - w) T_others / (K - 1)``
+(a min-sum, for each weight), and the larger bound is taken.  Every figure comes from
 deterministic budgets (one CP-SAT worker), so it does not depend on the
 machine's speed.
 
     python benchmarks/joint_bound_cases.py [--problems 1 2 ...] [--robots 2 3]
                                            [--case-time 2] [--relaxation-time 1.4]
-                                           [--runs-each R]
+                                           [--runs-each R] [--weights W ...]
 """
 
 from __future__ import annotations
@@ -109,10 +111,6 @@ class _Fleet:
             runs * v.sample_capacity - v.initial_sample_data,
         )
 
-    def seconds(self, centimetres: float) -> Fraction:
-        """A time in centimetres of travel, in seconds."""
-        return self.sigma * Fraction(math.floor(centimetres), _CM)
-
     def action_cm(self, g: int) -> int:
         """Group ``g``'s least action time in centimetres of travel (rounded down)."""
         return math.floor(self.action[g] / self.sigma * _CM)
@@ -143,10 +141,11 @@ def _circuit(
     runs: int,
     fleet: _Fleet,
     name: str,
+    nonempty: bool = False,
 ) -> cp_model.LinearExprT:
     """Walks from ``starts`` through the ``nodes`` whose ``present`` literal holds
-    (``None``: always) and ``runs`` TC nodes (never adjacent, first or last); the
-    metres in centimetres."""
+    (``None``: always) and ``runs`` TC nodes (never adjacent, first or last; with
+    ``nonempty`` every walk visits a node); the metres in centimetres."""
     labels = [*starts, *nodes, *([fleet.tc] * runs)]
     kinds = ["s"] * len(starts) + ["g"] * len(nodes) + ["t"] * runs
     arcs: list[tuple[int, int, cp_model.LiteralT]] = []
@@ -157,7 +156,7 @@ def _circuit(
         for j, kj in enumerate(kinds):
             if i == j or (kj == "s" and ki == "t") or (ki == "t" and kj == "t"):
                 continue
-            if ki == "s" and kj == "t":
+            if ki == "s" and (kj == "t" or (kj == "s" and nonempty)):
                 continue
             d = 0 if kj == "s" else math.floor(float(fleet.closure[labels[i], labels[j]]) * _CM)
             x = model.new_bool_var(f"{name}_x_{i}_{j}")
@@ -168,7 +167,7 @@ def _circuit(
         # an empty walk leaves the start out of the circuit: only with no node in it
         empty = model.new_bool_var(f"{name}_empty")
         arcs.append((0, 0, empty))
-        if runs or any(lit is None for lit in present):
+        if runs or nonempty or any(lit is None for lit in present):
             model.add(empty == 0)
         for lit in present:
             if lit is not None:
@@ -178,33 +177,74 @@ def _circuit(
 
 
 def _solve(model: cp_model.CpModel, time_limit: float) -> tuple[float, float | None]:
-    """CP-SAT's proven bound and its best objective (``None``: none found)."""
+    """CP-SAT's proven bound and its best objective (``None``: none found; an
+    infeasible model bounds at infinity)."""
     solver = cp_model.CpSolver()
     solver.parameters.max_deterministic_time = time_limit
     solver.parameters.num_workers = 1
     solver.parameters.random_seed = 0
     solver.parameters.linearization_level = 2
     status = solver.solve(model)
+    if status == cp_model.INFEASIBLE:
+        return math.inf, None
     found = solver.objective_value if status in (cp_model.OPTIMAL, cp_model.FEASIBLE) else None
     return solver.best_objective_bound, found
 
 
 def fewer_runs(
-    fleet: _Fleet, b: str, each: int, time_limit: float
-) -> tuple[Fraction, Fraction | None]:
+    fleet: _Fleet, b: str, each: int, time_limit: float, weight: float | None = None
+) -> tuple[float, float | None]:
     """``S_2`` for AUV ``b`` with fewer than ``each`` runs: CP-SAT's proven bound and
-    best solution (seconds; ``None``: none found).  ``b``'s walk leaves its runs out
-    (removing a node never lengthens a walk); the others make ``N - each + 1`` runs
-    at least and every send ``b`` cannot make."""
+    best solution (seconds; ``None``: none found), the least over two sub-cases:
+    every other AUV visits a group (their walks are not empty), or some other AUV
+    ``c`` visits none (the rest share the work, over ``K - 2``).  With ``weight``
+    ``w`` each sub-case minimises ``w T_b + (1 - w) T_others / n`` instead of the
+    larger of the two (a Lagrangian split of the maximum: a lower bound for any
+    ``w`` in ``[0, 1]``)."""
+    names = [v.name for v in fleet.vehicles if v.name != b]
+    found = [_fewer_runs(fleet, b, each, names, True, time_limit, weight)]
+    found += [
+        _fewer_runs(fleet, b, each, [n for n in names if n != c], False, time_limit, weight)
+        for c in names
+    ]
+    solutions = [x for _, x in found if x is not None]
+    return min(bound for bound, _ in found), min(solutions) if solutions else None
+
+
+def _fewer_runs(
+    fleet: _Fleet,
+    b: str,
+    each: int,
+    others: list[str],
+    busy: bool,
+    time_limit: float,
+    weight: float | None = None,
+) -> tuple[float, float | None]:
+    """One sub-case of :func:`fewer_runs`: ``others`` share the groups ``b`` does not
+    take (every one of them visiting one where ``busy``).  ``b``'s walk leaves its
+    runs out (removing a node never lengthens a walk); the others make
+    ``N - each + 1`` runs at least and every send ``b`` cannot make.  An
+    impossible sub-case bounds at infinity."""
     inst = fleet.instance
     model = cp_model.CpModel()
     groups = list(fleet.groups)
     drop = {g: model.new_bool_var(f"drop_{g}") for g in groups if b in fleet.able[g]}
     keep = [None if g not in drop else ~drop[g] for g in groups]
+    if not others and len(drop) < len(groups):
+        return math.inf, None  # b cannot do every group alone
     nodes = [fleet.index[inst.groups[g].waypoint] for g in groups]
-    others = [fleet.index[v.start] for v in fleet.vehicles if v.name != b]
     runs = max(0, fleet.runs - (each - 1))
-    walked = _circuit(model, others, nodes, keep, runs, fleet, "others")
+    sends = max(0, fleet.sends - 2 * (each - 1))  # a run sends each store once at most
+    if others:
+        starts = [fleet.index[inst.mission.auv(n).start] for n in others]
+        walked = _circuit(model, starts, nodes, keep, runs, fleet, "others", nonempty=busy)
+        kept = sum(fleet.action_cm(g) * (1 if k is None else k) for g, k in enumerate(keep))
+        sends_cm = math.floor(sends * fleet.send / fleet.sigma * _CM)
+    else:
+        if runs or sends:
+            return math.inf, None  # b alone would have to run
+        for d in drop.values():
+            model.add(d == 1)
     own = _circuit(
         model, [fleet.index[inst.mission.auv(b).start]], [nodes[g] for g in drop],
         list(drop.values()), 0, fleet, "b",
@@ -212,17 +252,24 @@ def fewer_runs(
     room_img, room_smp = fleet.room(b, each)
     model.add(sum(fleet.image[g] * d for g, d in drop.items()) <= room_img)
     model.add(sum(fleet.sample[g] * d for g, d in drop.items()) <= room_smp)
-    sends = max(0, fleet.sends - 2 * (each - 1))  # a run sends each store once at most
-    sends_cm = math.floor(sends * fleet.send / fleet.sigma * _CM)
-    kept_actions = sum(fleet.action_cm(g) * (1 if k is None else k) for g, k in enumerate(keep))
-    others_time = walked + kept_actions + sends_cm
     own_time = own + sum(fleet.action_cm(g) * d for g, d in drop.items())
-    makespan = model.new_int_var(0, 10**12, "makespan")
-    model.add((fleet.k - 1) * makespan >= others_time)
-    model.add(makespan >= own_time)
-    model.minimize(makespan)
+    scale = 1  # the objective's unit, in centimetres of travel
+    if weight is not None and others:
+        # w T_b + (1 - w) T_others / n, times 1000 n to keep it integral
+        n, w = len(others), round(weight * 1000)
+        model.minimize(w * n * own_time + (1000 - w) * (walked + kept + sends_cm))
+        scale = 1000 * n
+    else:
+        makespan = model.new_int_var(0, 10**12, "makespan")
+        if others:
+            model.add(len(others) * makespan >= walked + kept + sends_cm)
+        model.add(makespan >= own_time)
+        model.minimize(makespan)
     bound, found = _solve(model, time_limit)
-    return fleet.seconds(bound), None if found is None else fleet.seconds(found)
+    if bound == math.inf:
+        return bound, None
+    seconds = float(fleet.sigma) / _CM / scale
+    return bound * seconds, None if found is None else found * seconds
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -232,6 +279,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--case-time", type=float, default=2.0)
     parser.add_argument("--relaxation-time", type=float, default=1.4)
     parser.add_argument("--runs-each", type=int, default=None)
+    parser.add_argument("--weights", type=float, nargs="*", default=[])
     args = parser.parse_args(argv)
     if min(args.robots) < 2:
         parser.error("--robots: the cases need at least 2 AUVs")
@@ -260,6 +308,12 @@ def main(argv: list[str] | None = None) -> int:
             cases = [fewer_runs(fleet, v.name, each, args.case_time) for v in fleet.vehicles]
             s2 = min(c[0] for c in cases)
             found = [c[1] for c in cases if c[1] is not None]
+            # a Lagrangian split of S2's maximum: the best weight's least sub-case
+            weighted = [
+                min(fewer_runs(fleet, v.name, each, args.case_time, w)[0] for v in fleet.vehicles)
+                for w in args.weights
+            ]
+            s2 = max([s2, *weighted])
             split = s2 if s1 is None else min(s1, s2)
             print(
                 f"| problem_{p} {robots} AUV | {fleet.runs} | {each} | {float(bound):.0f} | "
