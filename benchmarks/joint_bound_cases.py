@@ -111,6 +111,13 @@ class _Fleet:
             runs * v.sample_capacity - v.initial_sample_data,
         )
 
+    def full(self, auv: str) -> bool:
+        """Whether a store of ``auv`` starts full (its walk may start with a run)."""
+        v = self.instance.mission.auv(auv)
+        return v.initial_image_data >= v.image_capacity or (
+            v.initial_sample_data >= v.sample_capacity
+        )
+
     def action_cm(self, g: int) -> int:
         """Group ``g``'s least action time in centimetres of travel (rounded down)."""
         return math.floor(self.action[g] / self.sigma * _CM)
@@ -122,8 +129,9 @@ def every_auv_runs(fleet: _Fleet, each: int, time_limit: float) -> Fraction | No
     starts = [fleet.index[v.start] for v in fleet.vehicles]
     nodes = [fleet.index[inst.groups[g].waypoint] for g in fleet.groups]
     runs = max(fleet.runs, each * fleet.k)
+    first = [fleet.full(v.name) for v in fleet.vehicles]  # a run may come first
     walk = walk_bound(
-        starts, nodes, fleet.tc, runs, [False] * fleet.k, fleet.closure,
+        starts, nodes, fleet.tc, runs, first, fleet.closure,
         time_limit=time_limit, seed=0, nonempty=True,
     )  # fmt: skip
     if walk is None:
@@ -142,9 +150,11 @@ def _circuit(
     fleet: _Fleet,
     name: str,
     nonempty: bool = False,
+    full: Sequence[bool] = (),
 ) -> cp_model.LinearExprT:
     """Walks from ``starts`` through the ``nodes`` whose ``present`` literal holds
-    (``None``: always) and ``runs`` TC nodes (never adjacent, first or last; with
+    (``None``: always) and ``runs`` TC nodes (never adjacent nor last, first only
+    from a start whose ``full`` holds, a store full from the start; with
     ``nonempty`` every walk visits a node); the metres in centimetres."""
     labels = [*starts, *nodes, *([fleet.tc] * runs)]
     kinds = ["s"] * len(starts) + ["g"] * len(nodes) + ["t"] * runs
@@ -156,7 +166,9 @@ def _circuit(
         for j, kj in enumerate(kinds):
             if i == j or (kj == "s" and ki == "t") or (ki == "t" and kj == "t"):
                 continue
-            if ki == "s" and (kj == "t" or (kj == "s" and nonempty)):
+            if ki == "s" and kj == "t" and not (i < len(full) and full[i]):
+                continue
+            if ki == "s" and kj == "s" and nonempty:
                 continue
             d = 0 if kj == "s" else math.floor(float(fleet.closure[labels[i], labels[j]]) * _CM)
             x = model.new_bool_var(f"{name}_x_{i}_{j}")
@@ -237,7 +249,10 @@ def _fewer_runs(
     sends = max(0, fleet.sends - 2 * (each - 1))  # a run sends each store once at most
     if others:
         starts = [fleet.index[inst.mission.auv(n).start] for n in others]
-        walked = _circuit(model, starts, nodes, keep, runs, fleet, "others", nonempty=busy)
+        full = [fleet.full(n) for n in others]
+        walked = _circuit(
+            model, starts, nodes, keep, runs, fleet, "others", nonempty=busy, full=full
+        )
         kept = sum(fleet.action_cm(g) * (1 if k is None else k) for g, k in enumerate(keep))
         sends_cm = math.floor(sends * fleet.send / fleet.sigma * _CM)
     else:

@@ -8,7 +8,7 @@ cpfleet's checker (inside the solve) and by VAL (``Validate -t 0.001``, here),
 against the problem written from the mission for cpfleet's domain.
 
     python benchmarks/paper_cells.py --other /tmp/old/src --other-name main@a252613 \\
-        [--time-limit 30] [--workers 2] [--problems 1 2 3 4 5 6] [--robots 1 2 3]
+        [--time-limit 30] [--workers 2] [--seed 0] [--problems 1 2 3 4 5 6] [--robots 1 2 3]
         [--energy-model safe|domain]
 
 or, with the other code base's figures from a table this script printed
@@ -57,7 +57,7 @@ import inspect, json, sys
 from cpfleet import solve
 from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.scenarios import load_preset
-name, robots, limit, mode, workers, folder, energy, ceiling = sys.argv[1:9]
+name, robots, limit, mode, workers, folder, energy, ceiling, seed = sys.argv[1:10]
 mission = load_preset(name, int(robots))
 extra = {}
 if energy != "default" and "energy_model" in inspect.signature(solve).parameters:
@@ -69,7 +69,8 @@ if ceiling == "off":
         import importlib, types
         frozen = types.SimpleNamespace(perf_counter=lambda: 0.0)
         importlib.import_module("cpfleet.budget").time = frozen
-r = solve(mission, mode=mode, time_limit=float(limit), seed=0, workers=int(workers), **extra)
+r = solve(mission, mode=mode, time_limit=float(limit), seed=int(seed), workers=int(workers),
+          **extra)
 if r.plan is not None:
     r.write_plan(folder + "/plan.txt")
 with open(folder + "/problem.pddl", "w") as f:
@@ -86,6 +87,7 @@ def _solve(
     workers: int,
     energy: str = "default",
     ceiling: bool = True,
+    seed: int = 0,
 ) -> dict[str, object]:
     name, robots, mode = cell
     with tempfile.TemporaryDirectory() as tmp:
@@ -96,6 +98,7 @@ def _solve(
                 _CHILD,
                 *(name, str(robots), str(limit), mode, str(workers), tmp, energy),
                 "on" if ceiling else "off",
+                str(seed),
             ],
             env=dict(os.environ, PYTHONPATH=str(src)),
             capture_output=True,
@@ -144,8 +147,9 @@ def _reference(args: argparse.Namespace) -> None:
             for p in args.problems:
                 cell = (f"problem_{p}", r, mode)
                 res = _solve(
-                    args.other, cell, args.time_limit, args.workers, args.energy_model, args.ceiling
-                )
+                    args.other, cell, args.time_limit, args.workers, args.energy_model,
+                    args.ceiling, args.seed,
+                )  # fmt: skip
                 print(
                     f"| {cell[0]} {r} AUV {mode} | {float(str(res['makespan'])):.0f} | "
                     f"{float(str(res['bound'])):.0f} | {_gap(res):.1%} | {res['val']} | "
@@ -181,6 +185,7 @@ def main() -> None:
     )
     parser.add_argument("--time-limit", type=float, default=30.0)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0, help="the seed of every solve")
     parser.add_argument("--problems", type=int, nargs="+", default=[1, 2, 3, 4, 5, 6])
     parser.add_argument("--robots", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--modes", nargs="+", default=["ga", "joint"])
@@ -212,7 +217,7 @@ def _run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
     print(describe())
     print(
         f"time limit {args.time_limit} s{'' if args.ceiling else ' (no ceiling)'}, "
-        f"workers {args.workers}, seed 0, energy model: {args.energy_model}"
+        f"workers {args.workers}, seed {args.seed}, energy model: {args.energy_model}"
         + (f"; {args.other_name} from {args.other_table}" if args.other_table else "")
         + (f"; {args.hog} busy processes beside the run" if args.hog else "")
     )
@@ -244,10 +249,12 @@ def _run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
                         args.workers,
                         args.energy_model,
                         args.ceiling,
+                        args.seed,
                     )
                 new = _solve(
-                    new_src, cell, args.time_limit, args.workers, args.energy_model, args.ceiling
-                )
+                    new_src, cell, args.time_limit, args.workers, args.energy_model,
+                    args.ceiling, args.seed,
+                )  # fmt: skip
                 rows[cell] = (old, new)
                 o, n = float(str(old["makespan"])), float(str(new["makespan"]))
                 print(
