@@ -285,7 +285,14 @@ def _run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
         and (c[0], c[1], "ga") in rows
         and float(str(rows[c][1]["makespan"])) > float(str(rows[(c[0], c[1], "ga")][1]["makespan"]))
     ]
-    print(f"joint worse than ga (this tree): {[f'{c[0]} {c[1]} AUV' for c in worse] or 'never'}")
+    pairs = sum(1 for c in rows if c[2] == "joint" and (c[0], c[1], "ga") in rows)
+    if pairs:
+        print(
+            f"joint worse than ga (this tree, missions in both modes: {pairs}): "
+            f"{[f'{c[0]} {c[1]} AUV' for c in worse] or 'never'}"
+        )
+    else:
+        print("joint against ga (this tree): not compared, the run has no mission in both modes")
     valid = all(n["val"] is True and n["valid"] is True for _o, n in rows.values())
     print(f"every plan of this tree checked and VAL-valid: {valid}")
     if args.hog and rows:
