@@ -80,16 +80,11 @@ print(json.dumps({"makespan": r.makespan, "bound": float(r.lower_bound),
 """
 
 
-def _solve(
-    src: Path,
-    cell: tuple[str, int, str],
-    limit: float,
-    workers: int,
-    energy: str = "default",
-    ceiling: bool = True,
-    seed: int = 0,
-) -> dict[str, object]:
+def _solve(src: Path, cell: tuple[str, int, str], args: argparse.Namespace) -> dict[str, object]:
+    """One cell solved by the code base in ``src`` with the run's settings (``args``)."""
     name, robots, mode = cell
+    limit, workers, energy = args.time_limit, args.workers, args.energy_model
+    ceiling, seed = args.ceiling, args.seed
     with tempfile.TemporaryDirectory() as tmp:
         proc = subprocess.run(
             [
@@ -146,10 +141,7 @@ def _reference(args: argparse.Namespace) -> None:
         for r in args.robots:
             for p in args.problems:
                 cell = (f"problem_{p}", r, mode)
-                res = _solve(
-                    args.other, cell, args.time_limit, args.workers, args.energy_model,
-                    args.ceiling, args.seed,
-                )  # fmt: skip
+                res = _solve(args.other, cell, args)
                 print(
                     f"| {cell[0]} {r} AUV {mode} | {float(str(res['makespan'])):.0f} | "
                     f"{float(str(res['bound'])):.0f} | {_gap(res):.1%} | {res['val']} | "
@@ -242,19 +234,8 @@ def _run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
                         continue
                     old = table[cell]
                 else:
-                    old = _solve(
-                        args.other,
-                        cell,
-                        args.time_limit,
-                        args.workers,
-                        args.energy_model,
-                        args.ceiling,
-                        args.seed,
-                    )
-                new = _solve(
-                    new_src, cell, args.time_limit, args.workers, args.energy_model,
-                    args.ceiling, args.seed,
-                )  # fmt: skip
+                    old = _solve(args.other, cell, args)
+                new = _solve(new_src, cell, args)
                 rows[cell] = (old, new)
                 o, n = float(str(old["makespan"])), float(str(new["makespan"]))
                 print(
