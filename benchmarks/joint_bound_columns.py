@@ -70,13 +70,23 @@ every group covered, CP-SAT): the best allocation of those columns.  It is an
 upper bound on this relaxation's optimum over every allocation, not a bound
 on the makespan: between it and the master's value lies what branching on
 the columns could add to the bound.
+
+Branching (``--branch N``)
+--------------------------
+Best-first branch-and-price (:func:`branch_and_price`) for ``N`` nodes: the
+open node with the least bound is split on the group and AUV whose master
+share lies nearest 1/2, one child barring the group from that AUV's columns
+and the other from every other AUV's.  Every plan lies in one child, so the
+least bound over the open nodes is a bound.
 """
 
 from __future__ import annotations
 
 import argparse
+import heapq
 import itertools
 import math
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -168,6 +178,7 @@ class Pricing:
         rewards: tuple[float, float] = (0.0, 0.0),
         runs_at_least: int = 0,
         runs_at_most: int | None = None,
+        excluded: Collection[int] = (),
     ) -> tuple[float, list[Column]]:
         """``(lower bound on min nu T_c - sum pi_g, columns found)`` over the columns
         with ``runs_at_least`` to ``runs_at_most`` runs (``inf``: there are none)."""
@@ -203,6 +214,9 @@ class Pricing:
             m.add_implication(present[b], present[a])
         m.add_circuit(arcs)
         g_lits = present[1 : 1 + len(self.groups)]
+        for i, g in enumerate(self.groups):
+            if g in excluded:
+                m.add(g_lits[i] == 0)
         runs = cp_model.LinearExpr.sum([present[i] for i in tcs]) if tcs else 0
         if runs_at_least > len(tcs):
             return math.inf, []
@@ -316,8 +330,16 @@ def column_bound(
     case: dict[str, tuple[int, int | None]] | None = None,
     pool: list[Column] | None = None,
     enough: float = math.inf,
+    excluded: Mapping[str, Collection[int]] | None = None,
+    fractions: dict[tuple[int, str], float] | None = None,
 ) -> tuple[float, float, int]:
-    """``(best Lagrangian bound, last master value, columns)`` after ``iterations``."""
+    """``(best Lagrangian bound, last master value, columns)`` after ``iterations``.
+
+    With ``excluded`` no column of an AUV holds the groups listed for it (a
+    node of :func:`branch_and_price`); ``fractions`` receives the last
+    master's share of each group on each AUV.
+    """
+    excluded = excluded or {}
     auvs = [v.name for v in instance.auvs]
     groups = list(range(instance.group_count))
     # at most as many runs as one AUV could need for all groups
@@ -349,6 +371,8 @@ def column_bound(
 
     def fits(col: Column) -> bool:
         low, high = ranges[col.auv]
+        if col.groups & set(excluded.get(col.auv, ())):
+            return False
         return col.runs >= low and (high is None or col.runs <= high)
 
     # the empty column where a case allows no run, else an artificial one
@@ -399,6 +423,13 @@ def column_bound(
         obj.SetMinimization()
         assert lp.Solve() == pywraplp.Solver.OPTIMAL
         master = obj.Value()
+        if fractions is not None:
+            fractions.clear()
+            for x, col in zip(lam, columns, strict=True):
+                if (w := x.solution_value()) > 1e-9:
+                    for g in col.groups:
+                        key = (g, col.auv)
+                        fractions[key] = fractions.get(key, 0.0) + w
         pi = {g: max(0.0, cover[g].dual_value()) for g in groups}
         nu = {a: max(0.0, span[a].dual_value()) for a in auvs}
         total = sum(nu.values())
@@ -417,7 +448,14 @@ def column_bound(
         added = 0
         for a in auvs:
             low, found = pricings[a].solve(
-                pi, nu[a], pricing_time, seed, (rho[0], rho[1]), ranges[a][0], ranges[a][1]
+                pi,
+                nu[a],
+                pricing_time,
+                seed,
+                (rho[0], rho[1]),
+                ranges[a][0],
+                ranges[a][1],
+                excluded.get(a, ()),
             )
             if low == math.inf:
                 return math.inf, math.inf, len(columns)  # the case has no plan
@@ -425,7 +463,7 @@ def column_bound(
             for col in found:
                 rc = nu[a] * col.time - sum(pi[g] for g in col.groups) - mu[a]
                 rc -= sum(r * n for r, n in zip(rho, col.sends, strict=True))
-                if col.groups not in seen[a]:
+                if col.groups not in seen[a] and fits(col):
                     seen[a].add(col.groups)
                     columns.append(col)
                     if pool is not None:
@@ -443,6 +481,63 @@ def column_bound(
         if (added == 0 and master - best < 1e-3 * max(1.0, master)) or best >= enough:
             break
     return best, master, len(columns)
+
+
+def branch_and_price(
+    instance: PlanningInstance,
+    nodes: int,
+    iterations: int,
+    pricing_time: float,
+    pool: list[Column],
+    root: float,
+    verbose: bool = False,
+) -> tuple[float, int]:
+    """``(bound, nodes expanded)``: best-first branching on a group's AUV.
+
+    A node excludes groups from AUVs' columns.  The open node with the least
+    bound is expanded on the group and AUV whose master share lies nearest
+    1/2: one child excludes the group from that AUV, the other from every
+    other AUV (so every plan lies in one child).  A child's bound is its
+    column generation's Lagrangian bound, at least its parent's; the least
+    bound over the open nodes bounds the makespan.  ``root`` is the root's
+    bound, from the columns in ``pool``.
+    """
+    auvs = [v.name for v in instance.auvs]
+    fractions: dict[tuple[int, str], float] = {}
+    column_bound(instance, 1, pricing_time, pool=pool, fractions=fractions)
+    counter = 0
+    heap: list[tuple[float, int, dict[str, frozenset[int]], dict[tuple[int, str], float]]] = [
+        (root, counter, {a: frozenset() for a in auvs}, dict(fractions))
+    ]
+    expanded = 0
+    while heap and expanded < nodes:
+        low, _, excluded, shares = heapq.heappop(heap)
+        split = [(abs(w - 0.5), g, a) for (g, a), w in shares.items() if 1e-6 < w < 1 - 1e-6]
+        if not split:
+            heapq.heappush(heap, (low, -1, excluded, shares))  # integral: its bound is exact
+            break
+        _, g, a = min(split)
+        expanded += 1
+        children = [
+            {b: gs | {g} if b == a else gs for b, gs in excluded.items()},
+            {b: gs if b == a else gs | {g} for b, gs in excluded.items()},
+        ]
+        for child in children:
+            found: dict[tuple[int, str], float] = {}
+            bound, _, _ = column_bound(
+                instance, iterations, pricing_time, pool=pool, excluded=child, fractions=found
+            )
+            counter += 1
+            heapq.heappush(heap, (max(bound, low), counter, child, found))
+        if verbose:
+            print(
+                f"  node {expanded}: group {g} on {a} (share {shares[(g, a)]:.2f}), "
+                f"parent {low:.1f}, children "
+                f"{', '.join(f'{h[0]:.1f}' for h in heap if h[1] > counter - 2)}, "
+                f"bound {heap[0][0]:.1f}, open {len(heap)}",
+                flush=True,
+            )
+    return (heap[0][0] if heap else math.inf), expanded
 
 
 def integer_master(
@@ -502,6 +597,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--split", action="store_true", help="also split the plans by which AUVs make no run"
     )
+    parser.add_argument(
+        "--branch", type=int, default=0, help="nodes of branch-and-price to expand (0: none)"
+    )
     args = parser.parse_args(argv)
     print(describe())
     print(
@@ -525,6 +623,12 @@ def main(argv: list[str] | None = None) -> int:
                 instance, args.iterations, args.pricing_time, verbose=args.verbose, pool=pool
             )
             whole, allocation = integer_master(instance, pool, 20.0)
+            if args.branch:
+                branched, expanded = branch_and_price(
+                    instance, args.branch, args.iterations, args.pricing_time, pool, bound,
+                    verbose=args.verbose,
+                )  # fmt: skip
+                print(f"  branch-and-price: {branched:.1f} after {expanded} nodes", flush=True)
             searched = "-"
             if args.search and allocation is not None:
                 first = {k: list(v) for k, v in allocate(instance, seed=0).groups.items()}
