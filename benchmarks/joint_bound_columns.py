@@ -281,10 +281,7 @@ class Pricing:
         keys: set[frozenset[int]] = set()
 
         class Collect(cp_model.CpSolverSolutionCallback):
-            def __init__(cb) -> None:  # noqa: N805 (self is the pricing)
-                super().__init__()
-
-            def on_solution_callback(cb) -> None:  # noqa: N805
+            def on_solution_callback(cb) -> None:  # noqa: N805 (self is the pricing)
                 chosen = [i for i, x in enumerate(g_lits) if cb.value(x)]
                 key = frozenset(self.groups[i] for i in chosen)
                 if key in keys:
@@ -326,10 +323,8 @@ def column_bound(
     seed: int = 0,
     verbose: bool = False,
     smoothing: float = 0.7,
-    cuts: bool = True,
     case: dict[str, tuple[int, int | None]] | None = None,
     pool: list[Column] | None = None,
-    enough: float = math.inf,
     excluded: Mapping[str, Collection[int]] | None = None,
     fractions: dict[tuple[int, str], float] | None = None,
 ) -> tuple[float, float, int]:
@@ -365,7 +360,7 @@ def column_bound(
             min(getattr(o, f"{kind}_units") for a in auvs if (o := instance.option(a, g)))
             for g in groups
         )
-        pooled.append(max(0, -(-(init + units) // cap) - len(auvs)) if cap > 0 and cuts else 0)
+        pooled.append(max(0, -(-(init + units) // cap) - len(auvs)) if cap > 0 else 0)
     case = case or {}
     ranges = {a: case.get(a, (0, None)) for a in auvs}
 
@@ -478,7 +473,7 @@ def column_bound(
                 f"best {best:.1f}, columns {len(columns)} (+{added})",
                 flush=True,
             )
-        if (added == 0 and master - best < 1e-3 * max(1.0, master)) or best >= enough:
+        if added == 0 and master - best < 1e-3 * max(1.0, master):
             break
     return best, master, len(columns)
 
