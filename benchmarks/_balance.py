@@ -214,7 +214,7 @@ def model_size(instance: PlanningInstance) -> int:
     """The zone walks the model holds: per AUV, ``2^zones`` zone sets times the runs."""
     zone_of = _zones(instance)
     zones = max(zone_of, default=-1) + 1 if zone_of is not None else 0
-    return len(instance.auvs) * 2**zones * (_most_runs(instance) + 1)
+    return len(instance.auvs) * (1 << zones) * (_most_runs(instance) + 1)
 
 
 def _solve(

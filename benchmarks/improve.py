@@ -145,7 +145,7 @@ def _calibrate(iterations: int, seed: int, missions: list[str] | None = None) ->
         allocation = allocate(instance, seed=0)
         start = construct_schedule(instance, allocation.groups).schedule
         everyone = {
-            a.name: [g.index for g in instance.groups if instance.option(a.name, g.index)]
+            a.name: tuple(g.index for g in instance.groups if instance.option(a.name, g.index))
             for a in instance.auvs
         }
         searches = [("ga", allocation.allowed())]

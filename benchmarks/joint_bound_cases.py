@@ -98,7 +98,10 @@ class _Fleet:
         sends_smp = max(0, -(-(init_smp + sum(self.sample)) // cap_smp) - self.k)
         self.runs = max(sends_img, sends_smp)
         self.sends = sends_img + sends_smp
-        self.tc = self.index[instance.transmission_centre]
+        tc = instance.transmission_centre
+        if tc is None:
+            raise ValueError(f"{mission.name}: the cases need a transmission centre")
+        self.tc = self.index[tc]
         self.send = instance.send_duration()
 
     def room(self, auv: str, runs: int) -> tuple[int, int]:
@@ -151,7 +154,7 @@ def _circuit(
     name: str,
     nonempty: bool = False,
     full: Sequence[bool] = (),
-) -> cp_model.LinearExprT:
+) -> cp_model.LinearExpr:
     """Walks from ``starts`` through the ``nodes`` whose ``present`` literal holds
     (``None``: always) and ``runs`` TC nodes (never adjacent nor last, first only
     from a start whose ``full`` holds, a store full from the start; with
@@ -159,7 +162,7 @@ def _circuit(
     labels = [*starts, *nodes, *([fleet.tc] * runs)]
     kinds = ["s"] * len(starts) + ["g"] * len(nodes) + ["t"] * runs
     arcs: list[tuple[int, int, cp_model.LiteralT]] = []
-    length: list[cp_model.LinearExprT] = []
+    length: list[cp_model.LinearExpr] = []
     for i, ki in enumerate(kinds):
         if ki == "g" and (lit := present[i - len(starts)]) is not None:
             arcs.append((i, i, ~lit))
@@ -185,7 +188,7 @@ def _circuit(
             if lit is not None:
                 model.add_implication(empty, ~lit)
     model.add_circuit(arcs)
-    return sum(length)
+    return cp_model.LinearExpr.sum(length)
 
 
 def _solve(model: cp_model.CpModel, time_limit: float) -> tuple[float, float | None]:
@@ -329,7 +332,7 @@ def main(argv: list[str] | None = None) -> int:
                 for w in args.weights
             ]
             s2 = max([s2, *weighted])
-            split = s2 if s1 is None else min(s1, s2)
+            split = s2 if s1 is None else min(float(s1), s2)
             print(
                 f"| problem_{p} {robots} AUV | {fleet.runs} | {each} | {float(bound):.0f} | "
                 f"{'-' if s1 is None else f'{float(s1):.0f}'} | {float(s2):.0f} | "

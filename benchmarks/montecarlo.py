@@ -90,15 +90,15 @@ def _client(workers: int, scheduler: str | None) -> tuple[Any, Any]:
     import distributed
 
     if scheduler is not None:
-        return distributed.Client(scheduler), None
-    cluster = distributed.LocalCluster(
+        return distributed.Client(scheduler), None  # type: ignore[no-untyped-call]
+    cluster = distributed.LocalCluster(  # type: ignore[no-untyped-call]
         n_workers=workers,
         threads_per_worker=1,
         processes=True,
         dashboard_address=None,
         silence_logs=logging.ERROR,
     )
-    return distributed.Client(cluster), cluster
+    return distributed.Client(cluster), cluster  # type: ignore[no-untyped-call]
 
 
 def speed(args: argparse.Namespace) -> None:
