@@ -11,13 +11,35 @@ are reported by ``diagnose()`` as stranded.
 
 from __future__ import annotations
 
+from dataclasses import replace
+from fractions import Fraction
+
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from missions import assert_valid_cpfleet
 
-from cpfleet.mission import GoalKind, Mission
+from cpfleet.mission import (
+    ASV,
+    AUV,
+    DockingPoint,
+    Goal,
+    GoalKind,
+    Mission,
+    ObservationPoint,
+    TransmissionCentre,
+    Waypoint,
+)
 from cpfleet.pipeline import solve
 from cpfleet.planning.allocation import allocate
-from cpfleet.planning.diagnosis import burn_refuel, can_move, diagnose, stranded_reason
+from cpfleet.planning.diagnosis import (
+    battery_reach,
+    burn_refuel,
+    can_move,
+    diagnose,
+    stranded_for_good,
+    stranded_reason,
+)
 from cpfleet.planning.export import schedule_to_plan
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import StepKind, compile_instance
@@ -84,24 +106,92 @@ def test_a_state_above_the_refuel_bound_begins_with_a_pure_navigation(
     assert_valid_cpfleet(mission, result.plan)
 
 
-def test_a_state_too_empty_to_reach_a_dock_is_stranded_but_not_infeasible() -> None:
+def test_a_state_too_empty_to_reach_a_dock_is_stranded_for_good() -> None:
     # 286 m from its dock: the refuel sails first, and 52 cannot sail there,
     # nor reach a refuel after one navigation
     mission = _state("wp1", 52.0, 0)
     instance = compile_instance(mission)
     why = stranded_reason(instance, "rexrov1")
     assert why is not None and "too little to reach the dock wp7 (55.78)" in why and "wp1" in why
-    # it may still navigate: a plan that begins with several navigations is not ruled out
+    # it may still navigate, so the route model alone rules nothing out ...
     assert can_move(instance, "rexrov1")
     assert burn_refuel(instance, "rexrov1") is None
     assert "a plan that begins with several navigations may exist" in why
+    # ... but no walk helps: the most it can arrive anywhere with is 52 at wp1,
+    # and every dock it can sail near lies beyond its battery or its refuel bound
+    reach = battery_reach(instance, "rexrov1")
+    assert reach["wp1"] == 52 and reach["wp2"] == Fraction(52) - 8 * Fraction("0.16")
+    assert max(reach.values()) == 52 and len(reach) == 7
+    for_good = stranded_for_good(instance, "rexrov1")
+    assert for_good is not None and "wp9 at least 4.807 short of the refuel to wp7" in for_good
+    diagnosis = diagnose(instance)
+    assert diagnosis.infeasible
+    assert any(f.kind == "stranded" and f.definite for f in diagnosis.findings)
+    result = solve(mission, time_limit=1.0, workers=1, check=False)
+    assert result.status is Status.INFEASIBLE
+    assert result.reason is not None and "no plan that sails first exists either" in result.reason
+    assert "several navigations may exist" not in result.reason
+
+
+def _two_legs_to_burn(energy: float) -> Mission:
+    """One AUV at wp0 with ``energy`` (rate 0.25, refuel bound 30): a dock 8 m away,
+    wp1 40 m away, the goals 170 m away (out of reach until a refuel)."""
+    return Mission(
+        name="burn",
+        waypoints=(
+            Waypoint("wp0", 0, 0),
+            Waypoint("wp1", 0, 40),
+            Waypoint("wp2", 8, 0),
+            Waypoint("wp3", 170, 0),
+            Waypoint("wp4", -60, 0),
+        ),
+        observation_points=(ObservationPoint("ob_1", "wp3"),),
+        docks=(DockingPoint("wp2"),),
+        transmission_centre=TransmissionCentre("wp4"),
+        auvs=(
+            AUV(
+                "rexrov1",
+                "wp0",
+                initial_energy=energy,
+                consumption_rate=0.25,
+                camera="rexrov1_camera",
+            ),
+        ),
+        asv=ASV("wamv1", "wp2"),
+        goals=(Goal(GoalKind.IMAGE, "ob_1"),),
+    )
+
+
+def test_a_stranded_auv_that_two_navigations_bring_into_a_refuel_window_proves_nothing() -> None:
+    # 50 at wp0: above the refuel bound, one navigation leaves 40 (wp1) or 48
+    # (the dock), both above it, and the goal needs 170 * 0.25 + 10 = 52.5 to
+    # reach; wp0 -> wp1 -> wp0 burns 20 and refuels from wp0 at 30
+    instance = compile_instance(_two_legs_to_burn(50.0))
+    assert stranded_reason(instance, "rexrov1") is not None
+    assert burn_refuel(instance, "rexrov1") is None
+    assert can_move(instance, "rexrov1")
+    assert stranded_for_good(instance, "rexrov1") is None
     diagnosis = diagnose(instance)
     assert not diagnosis.infeasible
     assert any(f.kind == "stranded" and not f.definite for f in diagnosis.findings)
-    result = solve(mission, time_limit=1.0, workers=1, check=False)
-    assert result.status is Status.UNKNOWN
-    assert result.reason is not None and "infeasibility not proven" in result.reason
-    assert "stranded" in result.reason
+
+
+def test_a_stranded_auv_with_no_refuel_nor_visit_in_any_walk_is_stranded_for_good() -> None:
+    # the dock moved 283 m away: its refuel needs 70.7 from wp0 but at most 30
+    # (the refuel bound), and 30 at wp0 reaches wp1 (20) and the TC (15) only
+    mission = _two_legs_to_burn(30.0)
+    far = mission.replace(
+        waypoints=(*mission.waypoints[:2], Waypoint("wp2", 200, 200), *mission.waypoints[3:])
+    )
+    instance = compile_instance(far)
+    assert stranded_reason(instance, "rexrov1") is not None
+    assert can_move(instance, "rexrov1")
+    assert battery_reach(instance, "rexrov1") == {"wp0": 30, "wp1": 20, "wp4": 15}
+    why = stranded_for_good(instance, "rexrov1")
+    assert why is not None
+    assert "no waypoint it can sail to has a refuel whose window it could enter" in why
+    assert "at ob_1[image] at least" not in why and "can sail to no visit it could perform" in why
+    assert diagnose(instance).infeasible
 
 
 def test_an_auv_that_can_take_no_action_at_all_is_infeasible() -> None:
@@ -127,3 +217,45 @@ def test_stranded_needs_every_first_step_blocked() -> None:
     low = compile_instance(_state("wp25", 25.0, 20))
     assert stranded_reason(low, "rexrov1") is None
     assert not diagnose(low).infeasible
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    points=st.lists(
+        st.tuples(st.integers(-60, 60), st.integers(-60, 60)), min_size=3, max_size=6, unique=True
+    ),
+    energy=st.integers(5, 60),
+    rate=st.sampled_from(["0.1", "0.25", "0.5"]),
+)
+def test_battery_reach_is_the_most_energy_any_walk_arrives_with(
+    points: list[tuple[int, int]], energy: int, rate: str
+) -> None:
+    # every walk of navigations from the start, brute force (a walk that comes
+    # back to a waypoint arrives with less than it had there, so simple paths
+    # give the most), against Dijkstra's labels
+    names = [f"wp{i}" for i in range(len(points))]
+    mission = _two_legs_to_burn(float(energy))
+    mission = mission.replace(
+        waypoints=tuple(Waypoint(n, x, y) for n, (x, y) in zip(names, points, strict=True)),
+        observation_points=(ObservationPoint("ob_1", names[-1]),),
+        docks=(DockingPoint(names[1]),),
+        transmission_centre=TransmissionCentre(names[2]),
+        auvs=(replace(mission.auvs[0], consumption_rate=float(rate)),),
+        asv=ASV("wamv1", names[1]),
+    )
+    instance = compile_instance(mission)
+    drain = Fraction(rate)
+    reserve = Fraction(10)
+    best: dict[str, Fraction] = {}
+
+    def walk(here: str, e: Fraction, seen: frozenset[str]) -> None:
+        best[here] = max(best.get(here, e), e)
+        for w in names:
+            if w in seen:
+                continue
+            need = instance.distance(here, w) * drain
+            if e >= need + reserve - Fraction(1, 10**6):
+                walk(w, e - need, seen | {w})
+
+    walk("wp0", Fraction(energy), frozenset({"wp0"}))
+    assert battery_reach(instance, "rexrov1") == best

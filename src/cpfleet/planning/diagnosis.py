@@ -27,7 +27,11 @@ transmissions), so a solver need not run.
   energy down to the refuel bound).  A cpfleet route navigates only into a
   visit, a send or a refuel, so such an AUV can do nothing, and only the other
   AUVs count for its goals (a replanning state with a high observed
-  consumption rate can be such a state);
+  consumption rate can be such a state).  Under the domain an AUV that can
+  still navigate may sail on first; the finding is definite only when no
+  walk of navigations helps either (:func:`stranded_for_good`: the most
+  energy it can arrive anywhere with reaches no refuel window and no action
+  of any visit it could perform);
 * a data goal without a transmission centre the AUVs may act at, or with no
   AUV able to fill a store exactly (a send needs a full store), counting the
   data every goal it can perform would add and the extra takes it can make
@@ -48,6 +52,7 @@ few, and is capped at :data:`REASON_LIMIT` characters;
 
 from __future__ import annotations
 
+import heapq
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -62,6 +67,7 @@ __all__ = [
     "REASON_LIMIT",
     "Diagnosis",
     "Finding",
+    "battery_reach",
     "burn_refuel",
     "can_move",
     "diagnose",
@@ -69,6 +75,7 @@ __all__ = [
     "navigation_gain",
     "reachable_waypoints",
     "shortcut",
+    "stranded_for_good",
     "stranded_reason",
 ]
 
@@ -214,6 +221,10 @@ def _capped(lines: list[str], findings: int) -> str:
     return "\n".join(kept) + f'\n{note} (all {findings} findings: the report\'s "findings")'
 
 
+#: How :func:`stranded_reason` ends for an AUV that can still navigate.
+_MAY_SAIL_FIRST = ", but a plan that begins with several navigations may exist"
+
+
 def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
     """Why ``auv`` cannot take any first step of a route (``None`` when it can).
 
@@ -301,7 +312,7 @@ def stranded_reason(instance: PlanningInstance, auv: str) -> str | None:
             f"{auv} is stranded at {start} with energy {float(e0):.4g}, which {refuel}, and it "
             f"can reach no visit it could perform{nearest}, nor a refuel after one pure "
             "navigation; cpfleet's routes navigate only into a visit, a send or a refuel, so "
-            "they have no first step, but a plan that begins with several navigations may exist"
+            f"they have no first step{_MAY_SAIL_FIRST}"
         )
     return (
         f"{auv} is stranded at {start} with energy {float(e0):.4g}, which {refuel}, and it "
@@ -476,6 +487,126 @@ def can_move(instance: PlanningInstance, auv: str) -> bool:
     )
 
 
+def battery_reach(instance: PlanningInstance, auv: str) -> dict[str, Fraction]:
+    """The most energy ``auv`` can have at each waypoint it can sail to without a refuel.
+
+    The domain's ``rexrov_navigate u -> w`` needs ``e >= d(u, w) * rate +
+    reserve`` at its start and leaves ``e - d(u, w) * rate``; the AUV's start
+    keeps its initial energy.  Dijkstra's algorithm, largest energy first:
+
+    .. math:: E(w) = \\max_{u:\\ E(u) \\ge d(u, w)\\,rate + reserve - m} E(u) - d(u, w)\\,rate
+
+    over the legs it may take (:meth:`~PlanningInstance.can_navigate`; ``m``
+    the float margin, given to the AUV).  Only a refuel raises the energy,
+    the other actions drain it where the AUV is, and more energy never closes
+    a leg, so no sequence of actions without a refuel arrives anywhere with
+    more than ``E``.  Waypoints it cannot sail to are left out.
+    """
+    memo = instance._memo
+    key = ("battery_reach", auv)
+    cached = memo.get(key)
+    if cached is not None:
+        assert isinstance(cached, dict)
+        return cached
+    mission = instance.mission
+    v = mission.auv(auv)
+    assert v.initial_energy is not None
+    rate = to_fraction(v.consumption_rate)
+    reserve = to_fraction(mission.constants.navigation_reserve)
+    m = ENERGY_MARGIN
+    best: dict[str, Fraction] = {v.start: to_fraction(v.initial_energy)}
+    heap: list[tuple[Fraction, str]] = [(-best[v.start], v.start)]
+    done: set[str] = set()
+    while heap:
+        negative, u = heapq.heappop(heap)
+        if u in done:
+            continue
+        done.add(u)
+        e = -negative
+        for w in mission.waypoint_names:
+            if w == u or w in done or not instance.can_navigate(auv, u, w):
+                continue
+            drain = instance.distance(u, w) * rate
+            if e < drain + reserve - m:
+                continue
+            left = e - drain
+            if w not in best or left > best[w]:
+                best[w] = left
+                heapq.heappush(heap, (-left, w))
+    memo[key] = best
+    return best
+
+
+def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
+    """Why ``auv`` can take no action towards a goal under the domain, whatever it
+    sails first (``None`` when it might): a clause for :func:`stranded_reason`.
+
+    With ``E`` of :func:`battery_reach`: for every waypoint ``w`` it can sail
+    to, ``E(w) < d(w, k) * rate - m`` for the dock ``k`` it refuels at from
+    ``w`` (``close_to``; the domain's ``rexrov_refuelling`` needs ``d(w, k) *
+    rate <= e <= threshold * capacity`` at its start), and for every visit
+    group it has an option for, the energy it can arrive there with lies
+    below what the option's cheapest action needs at its start (an
+    exploration's waypoint entered by a leg).  Such an AUV never refuels, and
+    its energy only falls, so it never performs a goal.
+    """
+    mission = instance.mission
+    v = mission.auv(auv)
+    rate = to_fraction(v.consumption_rate)
+    reserve = to_fraction(mission.constants.navigation_reserve)
+    m = ENERGY_MARGIN
+    reach = battery_reach(instance, auv)
+    top = instance.refuel_max_energy(auv)
+    closest: tuple[Fraction, str, str] | None = None  # (energy short, waypoint, dock)
+    if mission.asv is not None:
+        for w, e in reach.items():
+            dock = mission.refuel_dock(w)
+            if dock is None or not mission.may_act(auv, dock) or not mission.has_distance(w, dock):
+                continue
+            low = instance.distance(w, dock) * rate
+            if low > top:
+                continue  # an empty window
+            if e >= low - m:
+                return None  # a refuel may be possible from w
+            if closest is None or (low - e, w, dock) < closest:
+                closest = (low - e, w, dock)
+
+    def by_leg(wp: str) -> Fraction | None:
+        """The most energy ``auv`` can enter ``wp`` with by a navigation."""
+        found = [
+            e - instance.distance(u, wp) * rate
+            for u, e in reach.items()
+            if u != wp
+            and instance.can_navigate(auv, u, wp)
+            and e >= instance.distance(u, wp) * rate + reserve - m
+        ]
+        return max(found, default=None)
+
+    nearest: tuple[Fraction, str] | None = None  # (energy short, visit group)
+    for option in instance.options.get(auv, ()):
+        wp = option.waypoint
+        arrive = by_leg(wp) if option.must_navigate_in else reach.get(wp)
+        if arrive is None or not option.actions:
+            continue
+        need = min(a.min_energy for a in option.actions)
+        if arrive >= need - m:
+            return None
+        if nearest is None or (need - arrive, option.group.name) < nearest:
+            nearest = (need - arrive, option.group.name)
+    refuel = (
+        f"it arrives at {closest[1]} at least {float(closest[0]):.4g} short of the refuel to "
+        f"{closest[2]}"
+        if closest is not None
+        else "no waypoint it can sail to has a refuel whose window it could enter"
+    )
+    visit = (
+        f"at {nearest[1]} at least {float(nearest[0]):.4g} short of its cheapest action"
+        if nearest is not None
+        else "it can sail to no visit it could perform"
+    )
+    return f"however {auv} sails from {v.start}, {refuel}, and {visit}"
+
+
 def _reachable(
     instance: PlanningInstance, auv: str, group: VisitGroup, stuck: str | None = None
 ) -> tuple[bool, str]:
@@ -597,6 +728,7 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
             )
         )
     stranded = {a.name: stranded_reason(instance, a.name) for a in instance.auvs}
+    for_good: dict[str, str | None] = {}  # stranded_for_good of the stranded AUVs that can move
     reach: dict[str, frozenset[str]] = {}
     for group in instance.groups:
         candidates = instance.candidates(group.index)
@@ -616,16 +748,27 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                 break
             if why in stranded.values():
                 stranded_here.append(auv)
-            causes.append(("stranded" if why in stranded.values() else "unreachable", why))
+                if can_move(instance, auv):
+                    if auv not in for_good:
+                        for_good[auv] = stranded_for_good(instance, auv)
+                    if for_good[auv] is not None:
+                        why = why.replace(
+                            _MAY_SAIL_FIRST,
+                            f", and no plan that sails first exists either: {for_good[auv]}",
+                        )
+                causes.append(("stranded", why))
+                continue
+            causes.append(("unreachable", why))
         else:
             kinds = {kind for kind, _ in causes}
             cause = "; ".join(why for _, why in causes)
             # a stranded AUV that can still navigate proves nothing under the
-            # domain, nor does a battery's reach when a chain of legs is shorter
-            # than a leg (the reach is measured along single legs)
-            definite = not any(can_move(instance, a) for a in stranded_here) and (
-                "unreachable" not in kinds or shortcut(instance) is None
-            )
+            # domain unless no walk of navigations helps it either, nor does a
+            # battery's reach when a chain of legs is shorter than a leg (the
+            # reach is measured along single legs)
+            definite = all(
+                not can_move(instance, a) or for_good.get(a) is not None for a in stranded_here
+            ) and ("unreachable" not in kinds or shortcut(instance) is None)
             if kinds == {"stranded"}:
                 kind, template = "stranded", "every AUV able to perform {subject} is stranded"
             elif kinds == {"no_path"}:
