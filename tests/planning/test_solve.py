@@ -5,16 +5,19 @@ from __future__ import annotations
 import json
 import math
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 from missions import line_mission
 
 from cpfleet.cli import main
-from cpfleet.mission import AUV
+from cpfleet.mission import AUV, Goal, GoalKind, Mission
 from cpfleet.pddl.problem_reader import read_problem
 from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.pipeline import solve
 from cpfleet.plan.timed_plan import read_plan
+from cpfleet.planning.instance import compile_instance
+from cpfleet.resources import domain_path
 from cpfleet.result import Status
 from cpfleet.val import val_check_plan
 
@@ -56,6 +59,51 @@ def test_capability_nobody_has_is_infeasible() -> None:
     assert r.status is Status.INFEASIBLE
     assert r.plan is None and math.isinf(r.makespan)
     assert "lacks camera" in (r.reason or "")
+
+
+def _split_sensors(*, perception: bool = True) -> Mission:
+    """``line_mission`` with 2 AUVs, a sample goal at ob_1 and ob_3, rexrov1 with a
+    camera only, rexrov2 with a perception sensor only (or none)."""
+    m = line_mission(auvs=2)
+    one = replace(m.auvs[0], perception_sensor=None)
+    two = replace(
+        m.auvs[1], camera=None, perception_sensor="rexrov2_perception" if perception else None
+    )
+    sampled = ("ob_1", "ob_3")
+    obs = tuple(replace(o, sample_data=1) if o.name in sampled else o for o in m.observation_points)
+    goals = (*m.goals, *(Goal(GoalKind.SAMPLE, ob) for ob in sampled))
+    return m.replace(auvs=(one, two), observation_points=obs, goals=goals)
+
+
+def test_goals_of_one_point_split_between_auvs_with_different_sensors() -> None:
+    # no AUV carries both sensors: ob_1's explore and image go to the camera, its
+    # sample to the perception sensor (the domain's takes need no own exploration)
+    m = _split_sensors()
+    instance = compile_instance(m)
+    names = {g.name for g in instance.groups}
+    assert {"ob_1[explore+image]", "ob_1[sample]", "ob_3[sample]"} <= names
+    assert "ob_1[explore+image+sample]" not in names
+    r = solve(m, time_limit=5, workers=1, seed=0)
+    assert r.status in (Status.FEASIBLE, Status.OPTIMAL)
+    assert r.plan is not None and r.plan_valid
+    assert {a.args[0] for a in r.plan if a.name == "rexrov_take_sample_data"} == {"rexrov2"}
+    assert {a.args[0] for a in r.plan if a.name == "rexrov_take_image"} == {"rexrov1"}
+    verdict = val_check_plan(domain_path().read_text(), problem_to_pddl(m), r.plan.to_text())
+    assert verdict.valid, verdict.output
+
+
+def test_a_sensor_split_still_needs_every_sensor_on_some_auv() -> None:
+    m = _split_sensors(perception=False)
+    r = solve(m, time_limit=5, workers=1, seed=0)
+    assert r.status is Status.INFEASIBLE
+    assert "ob_1[sample]" in (r.reason or "") and "lacks perception" in (r.reason or "")
+
+
+def test_a_fleet_with_both_sensors_keeps_one_group_per_point() -> None:
+    m = _split_sensors()
+    both = replace(m.auvs[0], perception_sensor="rexrov1_perception")
+    names = {g.name for g in compile_instance(m.replace(auvs=(both, m.auvs[1]))).groups}
+    assert "ob_1[explore+image+sample]" in names and "ob_1[sample]" not in names
 
 
 def test_goal_out_of_battery_reach_is_infeasible() -> None:

@@ -35,6 +35,10 @@ Goals at one observation point are grouped into at most two visit groups so that
 each visit adds at most one image unit (with the default one-unit captures):
 the *main* group holds explore, image and sample goals; a target goal gets its
 own group (approach then identification) when the point also has an image goal.
+Where no AUV carries both sensors a group needs (and may act at its waypoint),
+the group is split by sensor: the camera's goals (with the exploration) and the
+perception sensor's, since the domain lets different AUVs achieve the goals of
+one point (no take needs the taker's own exploration).
 With one-unit steps an image or sample store can always be filled exactly, which
 the domain requires before sending (``>= capacity``), by the visits or by a
 fill.
@@ -942,6 +946,7 @@ def _group_goals(mission: Mission) -> list[VisitGroup]:
             ]
         else:
             parts = [goals]
+        parts = [piece for part in parts for piece in _by_sensor(mission, wp, part)]
         for part in parts:
             caps: set[Capability] = set()
             for g in part:
@@ -950,6 +955,22 @@ def _group_goals(mission: Mission) -> list[VisitGroup]:
             part_sorted = tuple(sorted(part, key=lambda g: order.index(g.kind)))
             groups.append(VisitGroup(len(groups), ob_name, wp, part_sorted, frozenset(caps)))
     return groups
+
+
+def _by_sensor(mission: Mission, waypoint: str, goals: list[Goal]) -> list[list[Goal]]:
+    """``goals`` as one group, or split by sensor where no AUV that may act at
+    ``waypoint`` carries every sensor they need: the camera's goals with the
+    exploration (which needs no sensor), then the perception sensor's."""
+    needed: set[Capability] = set()
+    for g in goals:
+        needed |= g.kind.capabilities
+    if len(needed) < 2 or any(
+        needed <= a.capabilities and mission.may_act(a.name, waypoint) for a in mission.auvs
+    ):
+        return [goals]
+    camera = [g for g in goals if Capability.PERCEPTION not in g.kind.capabilities]
+    perception = [g for g in goals if Capability.PERCEPTION in g.kind.capabilities]
+    return [part for part in (camera, perception) if part]
 
 
 def _infeasible_reason(mission: Mission, auv: AUV, group: VisitGroup) -> str | None:
