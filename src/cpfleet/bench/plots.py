@@ -65,8 +65,11 @@ def _grouped_bars(
 ) -> None:
     """Bars of each series side by side per label; ``None`` values are an ``x`` on the axis.
 
-    ``markers`` draw a tick over the bars of the series whose name they start
-    with; ``hatched[i][j]`` hatches the bar of series ``i`` at label ``j``.
+    Series ``i`` has colour ``C{i}`` (its bars and its ``x`` marks); a series
+    with no value at all is in the legend by its ``x``, as ``"<name> (no
+    plan)"``.  ``markers`` draw a tick
+    over the bars of the series whose name they start with; ``hatched[i][j]``
+    hatches the bar of series ``i`` at label ``j``.
     """
     n = max(1, len(series))
     width = 0.8 / n
@@ -75,7 +78,8 @@ def _grouped_bars(
         offset = (i - (n - 1) / 2) * width
         bx = [x + offset for x, v in zip(xs, values, strict=True) if v is not None]
         bv = [v for v in values if v is not None]
-        bars = ax.bar(bx, bv, width=width * 0.95, label=name)
+        color = f"C{i % 10}"
+        bars = ax.bar(bx, bv, width=width * 0.95, label=name if bv else None, color=color)
         if hatched is not None:
             flags = [h for h, v in zip(hatched[i], values, strict=True) if v is not None]
             for patch, flag in zip(bars.patches, flags, strict=True):
@@ -84,8 +88,10 @@ def _grouped_bars(
                     patch.set_edgecolor("black")
         missing = [x + offset for x, v in zip(xs, values, strict=True) if v is None]
         if missing:
-            color = bars.patches[0].get_facecolor() if bars.patches else None
-            ax.plot(missing, [0.0] * len(missing), "x", color=color, markersize=8, clip_on=False)
+            ax.plot(
+                missing, [0.0] * len(missing), "x", color=color, markersize=8, clip_on=False,
+                label=None if bv else f"{name} (no plan)",
+            )  # fmt: skip
         for mname, mvalues in markers:
             if mname.startswith(name):
                 mx = [x + offset for x, v in zip(xs, mvalues, strict=True) if v is not None]
@@ -183,7 +189,14 @@ def plot_table3(table: Table, ax: Axes | None = None) -> Axes:
     ]
     _grouped_bars(ax, labels, series)
     ax.set_ylabel("makespan (min)")
-    ax.legend(fontsize="small")
+    # the legend in the variants' order (a variant without plans is a line, which
+    # matplotlib would list before the bars)
+    order = [name for name, _ in series]
+    handles, texts = ax.get_legend_handles_labels()
+    ranked = sorted(
+        zip(texts, handles, strict=True), key=lambda p: order.index(p[0].split(" (")[0])
+    )
+    ax.legend([h for _, h in ranked], [t for t, _ in ranked], fontsize="small")
     return ax
 
 
