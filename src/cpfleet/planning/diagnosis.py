@@ -564,7 +564,7 @@ def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
             if dock is None or not mission.may_act(auv, dock) or not mission.has_distance(w, dock):
                 continue
             low = instance.distance(w, dock) * rate
-            if low > top:
+            if low - m > top:
                 continue  # an empty window
             if e >= low - m:
                 return None  # a refuel may be possible from w
