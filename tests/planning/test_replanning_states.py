@@ -259,3 +259,48 @@ def test_battery_reach_is_the_most_energy_any_walk_arrives_with(
 
     walk("wp0", Fraction(energy), frozenset({"wp0"}))
     assert battery_reach(instance, "rexrov1") == best
+
+
+def _far_tc(images: int) -> Mission:
+    """One AUV (rate 0.5) by a dock at wp1 with ``images`` image goals west of it, and
+    the TC 100 m east: the AUV arrives there with 52.5 at most (from its start), and
+    from there no refuel window (the dock's needs 50, the bound is 30) nor any other
+    waypoint is within reach."""
+    points = [Waypoint("wp0", 5, 0), Waypoint("wp1", 0, 0), Waypoint("wp2", 100, 0)]
+    points += [Waypoint(f"wp{3 + i}", -10 * (i % 3), 10 + 10 * (i // 3)) for i in range(images)]
+    return Mission(
+        name="far_tc",
+        waypoints=tuple(points),
+        observation_points=tuple(
+            ObservationPoint(f"ob_{i + 1}", f"wp{3 + i}") for i in range(images)
+        ),
+        docks=(DockingPoint("wp1"),),
+        transmission_centre=TransmissionCentre("wp2"),
+        auvs=(AUV("rexrov1", "wp0", consumption_rate=0.5, camera="rexrov1_camera"),),
+        asv=ASV("wamv1", "wp1"),
+        goals=(
+            *(Goal(GoalKind.IMAGE, f"ob_{i + 1}") for i in range(images)),
+            Goal(GoalKind.DATA, "wp2"),
+        ),
+    )
+
+
+def test_no_refuel_after_a_send_bounds_the_takes_by_the_store() -> None:
+    # 6 images, a store of 5: the sixth needs a send first, and after any send
+    # the AUV can never refuel (nor reach an observation point) again
+    diagnosis = diagnose(compile_instance(_far_tc(6)))
+    assert diagnosis.infeasible
+    (stores,) = [f for f in diagnosis.findings if f.kind == "stores"]
+    assert stores.definite and "at most 5 of the mission's 6 image goals" in stores.message
+    result = solve(_far_tc(6), time_limit=1.0, workers=1, check=False)
+    assert result.status is Status.INFEASIBLE
+
+
+def test_a_store_that_holds_every_take_before_the_send_is_not_bounded() -> None:
+    # 5 images fit the store: take them, sail to the TC, send the full store (no
+    # refuel needed)
+    mission = _far_tc(5)
+    assert not any(f.kind == "stores" for f in diagnose(compile_instance(mission)).findings)
+    result = solve(mission, time_limit=2.0, workers=1, seed=0)
+    assert result.status is Status.FEASIBLE and result.plan is not None
+    assert_valid_cpfleet(mission, result.plan)

@@ -32,6 +32,10 @@ transmissions), so a solver need not run.
   walk of navigations helps either (:func:`stranded_for_good`: the most
   energy it can arrive anywhere with reaches no refuel window and no action
   of any visit it could perform);
+* more image (or sample) goals than the fleet can take when no AUV can refuel
+  after a send (:func:`_stores_findings`): before its first send an AUV takes
+  no more than its empty store holds, and after it only what lies within its
+  battery's reach of the TC;
 * a data goal without a transmission centre the AUVs may act at, or with no
   AUV able to fill a store exactly (a send needs a full store), counting the
   data every goal it can perform would add and the extra takes it can make
@@ -60,6 +64,7 @@ from typing import Any
 
 import numpy as np
 
+from cpfleet.mission import Capability, GoalKind
 from cpfleet.planning.instance import ENERGY_MARGIN, PlanningInstance, VisitGroup
 from cpfleet.vocabulary import to_fraction
 
@@ -508,14 +513,25 @@ def battery_reach(instance: PlanningInstance, auv: str) -> dict[str, Fraction]:
     if cached is not None:
         assert isinstance(cached, dict)
         return cached
+    v = instance.mission.auv(auv)
+    assert v.initial_energy is not None
+    best = _walk_reach(instance, auv, {v.start: to_fraction(v.initial_energy)})
+    memo[key] = best
+    return best
+
+
+def _walk_reach(
+    instance: PlanningInstance, auv: str, origins: dict[str, Fraction]
+) -> dict[str, Fraction]:
+    """:func:`battery_reach` from ``origins`` (waypoint: energy there) instead of the start."""
     mission = instance.mission
     v = mission.auv(auv)
-    assert v.initial_energy is not None
     rate = to_fraction(v.consumption_rate)
     reserve = to_fraction(mission.constants.navigation_reserve)
     m = ENERGY_MARGIN
-    best: dict[str, Fraction] = {v.start: to_fraction(v.initial_energy)}
-    heap: list[tuple[Fraction, str]] = [(-best[v.start], v.start)]
+    best: dict[str, Fraction] = dict(origins)
+    heap: list[tuple[Fraction, str]] = [(-e, w) for w, e in origins.items()]
+    heapq.heapify(heap)
     done: set[str] = set()
     while heap:
         negative, u = heapq.heappop(heap)
@@ -533,8 +549,33 @@ def battery_reach(instance: PlanningInstance, auv: str) -> dict[str, Fraction]:
             if w not in best or left > best[w]:
                 best[w] = left
                 heapq.heappush(heap, (-left, w))
-    memo[key] = best
     return best
+
+
+def _refuel_short(
+    instance: PlanningInstance, auv: str, reach: dict[str, Fraction]
+) -> tuple[Fraction, str, str] | None:
+    """``(energy short, waypoint, dock)`` of the refuel ``reach`` misses by least, or
+    ``None`` when some refuel window may be entered from it (also ``(0, "", "")``:
+    none it could enter at all; see :func:`stranded_for_good`)."""
+    mission = instance.mission
+    rate = to_fraction(mission.auv(auv).consumption_rate)
+    m = ENERGY_MARGIN
+    top = instance.refuel_max_energy(auv)
+    closest: tuple[Fraction, str, str] | None = None
+    if mission.asv is not None:
+        for w, e in reach.items():
+            dock = mission.refuel_dock(w)
+            if dock is None or not mission.may_act(auv, dock) or not mission.has_distance(w, dock):
+                continue
+            low = instance.distance(w, dock) * rate
+            if low - m > top:
+                continue  # an empty window
+            if e >= low - m:
+                return None  # a refuel may be possible from w
+            if closest is None or (low - e, w, dock) < closest:
+                closest = (low - e, w, dock)
+    return closest if closest is not None else (Fraction(0), "", "")
 
 
 def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
@@ -556,20 +597,10 @@ def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
     reserve = to_fraction(mission.constants.navigation_reserve)
     m = ENERGY_MARGIN
     reach = battery_reach(instance, auv)
-    top = instance.refuel_max_energy(auv)
-    closest: tuple[Fraction, str, str] | None = None  # (energy short, waypoint, dock)
-    if mission.asv is not None:
-        for w, e in reach.items():
-            dock = mission.refuel_dock(w)
-            if dock is None or not mission.may_act(auv, dock) or not mission.has_distance(w, dock):
-                continue
-            low = instance.distance(w, dock) * rate
-            if low - m > top:
-                continue  # an empty window
-            if e >= low - m:
-                return None  # a refuel may be possible from w
-            if closest is None or (low - e, w, dock) < closest:
-                closest = (low - e, w, dock)
+    short = _refuel_short(instance, auv, reach)
+    if short is None:
+        return None
+    closest = short if short[1] else None  # (energy short, waypoint, dock)
 
     def by_leg(wp: str) -> Fraction | None:
         """The most energy ``auv`` can enter ``wp`` with by a navigation."""
@@ -788,6 +819,7 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
 
     if instance.needs_transmission:
         findings.extend(_data_findings(instance))
+    findings.extend(_stores_findings(instance))
 
     usable_docks = mission.asv is not None and any(
         any(instance.refuel_dock(a.name, w) is not None for w in mission.waypoint_names)
@@ -842,6 +874,91 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                 )
             )
     return Diagnosis(tuple(findings))
+
+
+def _stores_findings(instance: PlanningInstance) -> list[Finding]:
+    """The goals of a kind (images, samples) the fleet cannot all take when no AUV
+    can refuel after a send.
+
+    Before an AUV's first send its store of a kind only fills: a take needs
+    ``level < C`` and adds at least one unit, so at most ``C - l_0`` takes
+    come first.  With ``E`` the most energy the AUV can arrive at the TC with
+    (:func:`battery_reach` from its start and from a full charge at every dock
+    it may act at), when no refuel window is within reach of ``(TC, E)``, the
+    AUV never refuels after a send, so every take after its first send is at an
+    observation point within that reach.  An AUV that cannot reach the TC never
+    sends.  The goals of the kind ``N`` need
+
+    .. math:: \\sum_a \\big(\\max(0, C_a - l_{0,a}) + P_a\\big) \\ge N
+
+    (``P_a`` the goals of the kind within reach after a send, 0 for an AUV that
+    may refuel then, which makes the sum unbounded, or that never sends; AUVs
+    without the sensor count nothing).  Each failing kind is a definite finding.
+    """
+    mission = instance.mission
+    tc = instance.transmission_centre
+    kinds = (
+        (GoalKind.IMAGE, Capability.CAMERA, "image", "images"),
+        (GoalKind.SAMPLE, Capability.PERCEPTION, "sample", "samples"),
+    )
+    wanted = {kind: [g for g in mission.goals if g.kind is kind] for kind, *_ in kinds}
+    if not any(wanted.values()):
+        return []
+    full_charge = {a.name: instance.energy_after_refuel(a.name) for a in instance.auvs}
+    docks = mission.dock_waypoints if mission.asv is not None else ()
+    after_send: dict[str, dict[str, Fraction] | None] = {}  # None: may refuel after a send
+    for vehicle in instance.auvs:
+        a = vehicle.name
+        v = mission.auv(a)
+        assert v.initial_energy is not None
+        if tc is None or not mission.may_act(a, tc):
+            after_send[a] = {}
+            continue
+        origins = {d: full_charge[a] for d in docks if mission.may_act(a, d)}
+        origins[v.start] = max(origins.get(v.start, Fraction(0)), to_fraction(v.initial_energy))
+        at_tc = _walk_reach(instance, a, origins).get(tc)
+        if at_tc is None:
+            after_send[a] = {}  # it never gets to the TC, so it never sends
+            continue
+        reach = _walk_reach(instance, a, {tc: at_tc})
+        after_send[a] = None if _refuel_short(instance, a, reach) is None else reach
+    if any(r is None for r in after_send.values()):
+        return []
+    found: list[Finding] = []
+    for kind, sensor, one, many in kinds:
+        goals = wanted[kind]
+        if not goals:
+            continue
+        most = 0
+        for vehicle in instance.auvs:
+            a = vehicle.name
+            v = mission.auv(a)
+            if sensor not in v.capabilities:
+                continue
+            capacity = v.image_capacity if kind is GoalKind.IMAGE else v.sample_capacity
+            level = v.initial_image_data if kind is GoalKind.IMAGE else v.initial_sample_data
+            post = after_send[a]
+            assert post is not None
+            later = sum(
+                1
+                for g in goals
+                if mission.observation_point(g.target).waypoint in post
+                and mission.may_act(a, mission.observation_point(g.target).waypoint)
+            )
+            most += max(0, capacity - level) + later
+        if most < len(goals):
+            where = f"the TC {tc}" if tc is not None else "no TC"
+            found.append(
+                Finding(
+                    "stores",
+                    f"the fleet can take at most {most} of the mission's {len(goals)} {one} "
+                    f"goals: no AUV can refuel after a send (from the most energy it can arrive "
+                    f"at {where} with, no refuel window is within reach), so before its first "
+                    f"send each takes no more {many} than its empty {one} store holds, and "
+                    f"after it only those within reach of the TC",
+                )
+            )
+    return found
 
 
 def _closed_window(instance: PlanningInstance) -> str | None:
