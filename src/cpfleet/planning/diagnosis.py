@@ -552,30 +552,31 @@ def _walk_reach(
     return best
 
 
-def _refuel_short(
+def _refuel_gaps(
     instance: PlanningInstance, auv: str, reach: dict[str, Fraction]
-) -> tuple[Fraction, str, str] | None:
-    """``(energy short, waypoint, dock)`` of the refuel ``reach`` misses by least, or
-    ``None`` when some refuel window may be entered from it (also ``(0, "", "")``:
-    none it could enter at all; see :func:`stranded_for_good`)."""
+) -> list[tuple[Fraction, str, str]]:
+    """``(d(w, k) * rate - E(w), w, k)`` for every waypoint ``w`` of ``reach`` (``E``)
+    whose dock ``k`` has a refuel window at all: the energy ``reach`` lacks to
+    start that refuel, at most the float margin where it may start."""
     mission = instance.mission
+    if mission.asv is None:
+        return []
     rate = to_fraction(mission.auv(auv).consumption_rate)
-    m = ENERGY_MARGIN
     top = instance.refuel_max_energy(auv)
-    closest: tuple[Fraction, str, str] | None = None
-    if mission.asv is not None:
-        for w, e in reach.items():
-            dock = mission.refuel_dock(w)
-            if dock is None or not mission.may_act(auv, dock) or not mission.has_distance(w, dock):
-                continue
-            low = instance.distance(w, dock) * rate
-            if low - m > top:
-                continue  # an empty window
-            if e >= low - m:
-                return None  # a refuel may be possible from w
-            if closest is None or (low - e, w, dock) < closest:
-                closest = (low - e, w, dock)
-    return closest if closest is not None else (Fraction(0), "", "")
+    gaps: list[tuple[Fraction, str, str]] = []
+    for w, e in reach.items():
+        dock = mission.refuel_dock(w)
+        if dock is None or not mission.may_act(auv, dock) or not mission.has_distance(w, dock):
+            continue
+        low = instance.distance(w, dock) * rate
+        if low - ENERGY_MARGIN <= top:  # else an empty window
+            gaps.append((low - e, w, dock))
+    return gaps
+
+
+def _may_refuel(instance: PlanningInstance, auv: str, reach: dict[str, Fraction]) -> bool:
+    """Whether some refuel window may be entered from ``reach`` (see :func:`_refuel_gaps`)."""
+    return any(gap <= ENERGY_MARGIN for gap, _, _ in _refuel_gaps(instance, auv, reach))
 
 
 def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
@@ -597,10 +598,10 @@ def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
     reserve = to_fraction(mission.constants.navigation_reserve)
     m = ENERGY_MARGIN
     reach = battery_reach(instance, auv)
-    short = _refuel_short(instance, auv, reach)
-    if short is None:
-        return None
-    closest = short if short[1] else None  # (energy short, waypoint, dock)
+    gaps = _refuel_gaps(instance, auv, reach)
+    if any(gap <= m for gap, _, _ in gaps):
+        return None  # a refuel may be possible
+    closest = min(gaps, default=None)  # (energy short, waypoint, dock)
 
     def by_leg(wp: str) -> Fraction | None:
         """The most energy ``auv`` can enter ``wp`` with by a navigation."""
@@ -902,11 +903,22 @@ def _stores_findings(instance: PlanningInstance) -> list[Finding]:
         (GoalKind.SAMPLE, Capability.PERCEPTION, "sample", "samples"),
     )
     wanted = {kind: [g for g in mission.goals if g.kind is kind] for kind, *_ in kinds}
-    if not any(wanted.values()):
-        return []
+
+    def room(sensor: Capability, image: bool) -> int:
+        """The takes the empty stores of the AUVs with ``sensor`` hold."""
+        return sum(
+            max(0, v.image_capacity - v.initial_image_data)
+            if image
+            else max(0, v.sample_capacity - v.initial_sample_data)
+            for v in mission.auvs
+            if sensor in v.capabilities
+        )
+
+    if all(len(wanted[kind]) <= room(sensor, kind is GoalKind.IMAGE) for kind, sensor, *_ in kinds):
+        return []  # the stores hold every goal before any send
     full_charge = {a.name: instance.energy_after_refuel(a.name) for a in instance.auvs}
     docks = mission.dock_waypoints if mission.asv is not None else ()
-    after_send: dict[str, dict[str, Fraction] | None] = {}  # None: may refuel after a send
+    after_send: dict[str, dict[str, Fraction]] = {}  # the reach after a send
     for vehicle in instance.auvs:
         a = vehicle.name
         v = mission.auv(a)
@@ -916,14 +928,32 @@ def _stores_findings(instance: PlanningInstance) -> list[Finding]:
             continue
         origins = {d: full_charge[a] for d in docks if mission.may_act(a, d)}
         origins[v.start] = max(origins.get(v.start, Fraction(0)), to_fraction(v.initial_energy))
+        # a single leg into the TC is a walk too: when the energy it leaves may start
+        # a refuel from the TC, so may the most energy any walk leaves (no search)
+        rate = to_fraction(v.consumption_rate)
+        reserve = to_fraction(mission.constants.navigation_reserve)
+        direct = [
+            e if w == tc else e - instance.distance(w, tc) * rate
+            for w, e in origins.items()
+            if w == tc
+            or (
+                instance.can_navigate(a, w, tc)
+                and e >= instance.distance(w, tc) * rate + reserve - ENERGY_MARGIN
+            )
+        ]
+        if direct and _may_refuel(instance, a, {tc: max(direct)}):
+            return []
         at_tc = _walk_reach(instance, a, origins).get(tc)
         if at_tc is None:
             after_send[a] = {}  # it never gets to the TC, so it never sends
             continue
         reach = _walk_reach(instance, a, {tc: at_tc})
-        after_send[a] = None if _refuel_short(instance, a, reach) is None else reach
-    if any(r is None for r in after_send.values()):
-        return []
+        if _may_refuel(instance, a, reach):
+            return []  # this AUV may refuel after a send: nothing is proven
+        after_send[a] = reach
+    points = {
+        k: [mission.observation_point(g.target).waypoint for g in gs] for k, gs in wanted.items()
+    }
     found: list[Finding] = []
     for kind, sensor, one, many in kinds:
         goals = wanted[kind]
@@ -938,13 +968,7 @@ def _stores_findings(instance: PlanningInstance) -> list[Finding]:
             capacity = v.image_capacity if kind is GoalKind.IMAGE else v.sample_capacity
             level = v.initial_image_data if kind is GoalKind.IMAGE else v.initial_sample_data
             post = after_send[a]
-            assert post is not None
-            later = sum(
-                1
-                for g in goals
-                if mission.observation_point(g.target).waypoint in post
-                and mission.may_act(a, mission.observation_point(g.target).waypoint)
-            )
+            later = sum(1 for w in points[kind] if w in post and mission.may_act(a, w))
             most += max(0, capacity - level) + later
         if most < len(goals):
             where = f"the TC {tc}" if tc is not None else "no TC"
