@@ -37,7 +37,8 @@ fixes each stage's work from the time limit and the mission alone:
    :data:`_UNPROVEN_CP_SAT_SHARE`), beside which the other workers
    search from the same plan when its work is at least
    :data:`_CHAIN_MIN_WORK`; under the ceiling a search whose
-   work outlasts the clock stops where the later searches' shares begin;
+   work outlasts the clock stops where the later searches' work is expected
+   to need the rest (:data:`_IMPROVE_EXPECTED_RATE` of their shares);
 6. CP-SAT (``cpfleet.solvers.ortools.solve_cp``) over the allocation (``ga``
    mode) or over every AUV able to perform each group (``joint`` mode), with
    the best schedule so far as its complete hint: the bound, a proof of
@@ -471,6 +472,19 @@ _RELAXATION_BASE = 0.5
 #: stages after it absorb), since a larger figure costs the large one-AUV
 #: searches iterations: 20 microseconds lost problem_4 with one AUV 1.4 %.
 _IMPROVE_SECONDS_PER_WORK = 1.5e-5
+
+#: The share of its seconds an improvement search's work is expected to take
+#: on an idle machine (its work at :data:`_IMPROVE_SECONDS_PER_WORK` is an upper
+#: estimate): under the ceiling a search stops where the later searches' work,
+#: at this rate, needs the seconds left.  Measured in the pipeline (30 s, no
+#: ceiling, one worker, two solves side by side on a 2-core AMD EPYC), over the
+#: searches of at least 50 000 units: the 36 paper cells' 60 at 3.8 to 12.8 us
+#: per unit, median 7.8; three large generated missions' at 9.8 to 16.1 us, and
+#: their polishes (relocation descents with 4 and 8 AUVs) at 11 to 31 us.
+#: Reserving the later searches' nominal seconds instead (rate 1) cut the first
+#: search of a 181-goal mission with 8 AUVs in ``ga`` mode although the whole
+#: solve took 22 s of 30 without the ceiling.
+_IMPROVE_EXPECTED_RATE = 2 / 3
 
 #: Work of an improvement search below which it runs one chain whatever
 #: ``workers`` says: each further chain is a fresh process that takes about
@@ -1182,10 +1196,12 @@ def solve(
                 break
             searched += share
             # under the ceiling, a search whose work outlasts the clock (a
-            # slow or busy machine) stops where the later searches' shares
-            # begin, so that they still run; idle, its work ends first
+            # slow or busy machine, or stages before it that took long) stops
+            # where the later searches' work is expected to need the rest, so
+            # that they still run; idle, its work ends first
             later = sum(later_share for _, later_share, _ in searches[index + 1 :])
-            stage_left = budget.until(max(0.0, budget.search_left() - later * planned))
+            expected = later * planned * _IMPROVE_EXPECTED_RATE
+            stage_left = budget.until(max(0.0, budget.search_left() - expected))
 
             def search_over(left: Callable[[], float] = stage_left) -> bool:
                 return stop_requested() or left() <= 0

@@ -265,6 +265,60 @@ def test_under_the_ceiling_a_slow_search_leaves_the_later_one_its_share(
     assert result.plan_valid is True
 
 
+class _ManualTime:
+    """The ``time`` module as :mod:`cpfleet.budget` sees it, with a clock the test sets."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def perf_counter(self) -> float:
+        return self.now
+
+
+def test_under_the_ceiling_a_search_leaves_the_later_ones_their_expected_seconds(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # ga mode with one dock and no data goal: the search (0.6 of the planned
+    # seconds), then the polish (0.2); the search stops where the polish's work
+    # is expected to need the rest, 2/3 of its nominal seconds, not all of them
+    pipeline = importlib.import_module("cpfleet.pipeline")
+    stopping = importlib.import_module("cpfleet.stopping")
+    clock = _ManualTime()
+    monkeypatch.setattr(importlib.import_module("cpfleet.budget"), "time", clock)
+    real = pipeline.improve_schedule
+    points: list[tuple[bool, bool, bool]] = []
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        if not points:
+            stop = kwargs["should_stop"]
+            planned = (
+                kwargs["params"].max_work
+                * pipeline._IMPROVE_SECONDS_PER_WORK
+                / pipeline._IMPROVE_SHARE
+            )
+            request = stopping.active_request()
+            assert request is not None
+            left = request.seconds_left()
+            nominal = left - 0.2 * planned
+            expected = left - 0.2 * planned * pipeline._IMPROVE_EXPECTED_RATE
+            assert expected - nominal > 0.1
+            clock.now = nominal + 0.05
+            at_nominal = stop()
+            clock.now = expected - 0.05
+            before = stop()
+            clock.now = expected + 0.05
+            after = stop()
+            points.append((at_nominal, before, after))
+            clock.now = 0.0
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "improve_schedule", spy)
+    mission = line_mission(image_capacity=6, data_goal=False)
+    result = solve(mission, mode="ga", time_limit=6, seed=0, workers=1, energy_model="domain")
+    assert result.plan_valid is True
+    assert points == [(False, False, True)]
+
+
 @pytest.mark.parametrize(
     ("data_goal", "polish_share"),
     [(False, 0.20), (True, 0.35)],
