@@ -111,3 +111,31 @@ def test_planners_of_auvs_alike_share_their_legs() -> None:
     # half the speed, twice the navigation (one separation each)
     assert three.travel_time(a, b) == pytest.approx(2 * one.travel_time(a, b), abs=0.01)
     assert one._vehicle.leg(b, a) == two._vehicle.leg(b, a)
+
+
+def test_with_more_docks_than_it_tries_the_programme_still_plans_valid_routes(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # eight docks: refuels after a pure navigation are cut to the ones that
+    # reach the next visit soonest (heuristic._burns_toward); the routes built
+    # so stay valid under the domain
+    from cpfleet.planning import heuristic
+    from cpfleet.scenarios import generate
+
+    calls: list[int] = []
+    real = heuristic._burns_toward
+
+    def spy(vehicle: object, burns: list[object], toward: str | None) -> object:
+        kept = real(vehicle, burns, toward)  # type: ignore[arg-type]
+        assert len(burns) > heuristic._BURN_DOCKS >= len(kept) - 1
+        calls.append(len(burns))
+        return kept
+
+    monkeypatch.setattr(heuristic, "_burns_toward", spy)
+    m = generate(None, regions=8, robots=2, seed=1)
+    assert len(m.docks) == 8
+    inst = compile_instance(m)
+    res = construct_schedule(inst, allocate(inst, seed=0).groups)
+    assert calls, "the cut did not fire"
+    assert coverage_problems(inst, res.schedule) == []
+    assert_valid_cpfleet(m, schedule_to_plan(inst, res.schedule))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fractions import Fraction
+from typing import Any
 
 import pytest
 
@@ -84,3 +85,40 @@ def test_negative_budget_is_misuse() -> None:
     inst = compile_instance(load_preset("demo", 1))
     with pytest.raises(HeuristicError, match="time_limit"):
         construct_schedule(inst, allocate(inst).groups, time_limit=-1.0)
+
+
+class _Legs:
+    """A vehicle whose legs from ``wN`` to ``goal`` take ``N`` s and drain ``10 - N``."""
+
+    def leg(self, a: str, b: str) -> tuple[float, float] | None:
+        assert b == "goal"
+        n = int(a[1:])
+        return None if n == 99 else (float(n), 10.0 - n)
+
+
+def _burn(index: int, time: float) -> Any:
+    from cpfleet.planning.heuristic import _Burn
+
+    return _Burn(f"w{index}", f"dock{index}", time, 0.0, 0.0, 1.0, None, None)  # type: ignore[arg-type]
+
+
+def test_with_many_docks_the_programme_tries_the_refuels_that_reach_the_next_visit_soonest() -> (
+    None
+):
+    from cpfleet.planning import heuristic
+
+    assert heuristic._BURN_DOCKS == 6
+    # refuel i: time 10 - i (+ wait 0.5 for the even ones), leg i s, drain 10 - i:
+    # arrival 10 - i + i (+ 0.5) = 10 (10.5), so the odd ones arrive first; w9
+    # drains least, w99 has no leg to the goal
+    burns = [(_burn(i, 10.0 - i), 0.5 * (i % 2 == 0)) for i in range(1, 10)]
+    burns.append((_burn(99, 0.0), 0.0))
+    kept = heuristic._burns_toward(_Legs(), burns, "goal")  # type: ignore[arg-type]
+    names = [b.waypoint for b, _ in kept]
+    # the five odd ones (arrival 10) and w2 (10.5, first of the even ones by
+    # order), then w9 is among them already: drains least
+    assert names == ["w1", "w2", "w3", "w5", "w7", "w9"]
+    assert [w for _, w in kept] == [0.0, 0.5, 0.0, 0.0, 0.0, 0.0]
+    # toward the waypoint itself or nowhere: by time alone, plus the least drain
+    kept = heuristic._burns_toward(_Legs(), burns[:9], None)  # type: ignore[arg-type]
+    assert [b.waypoint for b, _ in kept] == ["w1", "w4", "w5", "w6", "w7", "w8", "w9"]

@@ -28,8 +28,9 @@ For every AUV and its assigned visit groups the heuristic
    order, a state too full to refuel where it is may refuel after one *pure
    navigation* that burns the surplus (to any waypoint ``w`` with ``d(p, w) *
    rate + reserve <= e`` and ``e - d(p, w) * rate`` in ``w``'s refuel window;
-   the fastest per dock), so an AUV in the dead zone below is not stuck for
-   want of a visit to burn on;
+   the fastest per dock, and of more than :data:`_BURN_DOCKS` docks the ones
+   from which the next visit is reached soonest, and fullest), so an AUV in
+   the dead zone below is not stuck for want of a visit to burn on;
 3. makes sure some AUV **transmits** when the mission has a data goal: the
    AUV whose route grows least sends a full store once (groups are moved to
    an AUV first when no AUV would fill a store, and only when that fails a
@@ -71,6 +72,7 @@ when none can take them the heuristic fails with the reason.
 
 from __future__ import annotations
 
+import math
 import time
 from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Collection, Mapping, Sequence
@@ -882,6 +884,48 @@ _FILL_MOST = 2
 #: without fills to 35.7 s, 3 units to 22.8 s.
 _FILL_WORK = 3
 
+#: Refuels after a pure navigation the programme tries from one state at most
+#: (one per dock; see :func:`_burns_toward`).  Above the paper's missions'
+#: three docks, so that their plans are those of a programme that tries every
+#: dock.  With 30 docks (a generated 271-goal mission, 4 AUVs) trying every
+#: dock made up to 30 such states per state, most of them pruned after the
+#: next visit; with 6, five generated missions of 8 to 30 docks got the same
+#: plans in both modes (30 s, no ceiling, 2 workers, seed 0), and the
+#: 271-goal mission's solves took 17 % (``ga``) and 27 % (``joint``) less time.
+_BURN_DOCKS = 6
+
+
+def _burns_toward(
+    vehicle: _Vehicle, burns: Sequence[tuple[_Burn, float]], toward: str | None
+) -> list[tuple[_Burn, float]]:
+    r"""At most :data:`_BURN_DOCKS` + 1 of ``burns`` (refuels after a pure
+    navigation, each with its wait for the ASV), in their order.
+
+    With ``t_b`` the refuel's time (navigation, wait and refuel) and
+    ``\ell(w_b, v)`` the leg from its waypoint to ``toward`` (``v``; 0 when it
+    is the same waypoint or ``None``), the :data:`_BURN_DOCKS` with the least
+    ``t_b + \ell_t(w_b, v)`` (the earliest arrival at ``v``), ties by order, and
+    the one with the least drain ``\ell_e(w_b, v)`` (the most energy on
+    arrival, the other end of the front the programme keeps).  A heuristic
+    cut, not a dominance: a dropped refuel may still have suited a later
+    visit or a send.
+    """
+
+    def leg(b: _Burn) -> tuple[float, float]:
+        if toward is None or toward == b.waypoint:
+            return (0.0, 0.0)
+        found = vehicle.leg(b.waypoint, toward)
+        return (math.inf, math.inf) if found is None else found
+
+    legs = [leg(b) for b, _ in burns]
+    soonest = sorted(
+        range(len(burns)), key=lambda i: (burns[i][0].time + burns[i][1] + legs[i][0], i)
+    )
+    kept = set(soonest[:_BURN_DOCKS])
+    kept.add(min(range(len(burns)), key=lambda i: (legs[i][1], i)))
+    return [burns[i] for i in sorted(kept)]
+
+
 #: Targets of pure navigations the programme scans per unit of its work (one
 #: unit: one state expanded); measured on a 2-core machine, a scan takes
 #: 0.25-0.5 microseconds and a state about 12.5 (``benchmarks/improve.py --calibrate``).
@@ -1072,20 +1116,26 @@ def _programme(
         refuelled[0] = min(refuelled[0], gap[0])
         # the work counts a scan of every burn, which the choice's cache saves
         scanned[0] += len(vehicle.burns(pos))
+        burns: list[tuple[_Burn, float]] = []
         for b in vehicle.burn_choices(pos, e):
-            trail = _Trail(_Trail(st.trail, b.navigate), b.refuel)
             wait = 0.0
             if asv is not None:
                 info = vehicle.refuel(b.waypoint)
                 assert info is not None
                 wait = asv_wait(b.waypoint, st.time + b.time - info[3], b.dock)
+            burns.append((b, wait))
+        if len(burns) > _BURN_DOCKS:
+            # many docks: the refuels from which the next visit (the TC at the
+            # end) is reached soonest, and the one that reaches it fullest
+            burns = _burns_toward(vehicle, burns, order[gap[0]].waypoint if gap[0] < n else tc)
+        for b, wait in burns:
             state = _State(
                 vehicle.after_refuel,
                 st.time + b.time + wait,
                 st.image,
                 st.sample,
                 st.sent_any,
-                trail,
+                _Trail(_Trail(st.trail, b.navigate), b.refuel),
             )
             found.append((state, b.dock))
         return found
