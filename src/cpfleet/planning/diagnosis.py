@@ -524,11 +524,6 @@ def _walk_reach(
     instance: PlanningInstance, auv: str, origins: dict[str, Fraction]
 ) -> dict[str, Fraction]:
     """:func:`battery_reach` from ``origins`` (waypoint: energy there) instead of the start."""
-    mission = instance.mission
-    v = mission.auv(auv)
-    rate = to_fraction(v.consumption_rate)
-    reserve = to_fraction(mission.constants.navigation_reserve)
-    m = ENERGY_MARGIN
     best: dict[str, Fraction] = dict(origins)
     heap: list[tuple[Fraction, str]] = [(-e, w) for w, e in origins.items()]
     heapq.heapify(heap)
@@ -539,17 +534,33 @@ def _walk_reach(
             continue
         done.add(u)
         e = -negative
-        for w in mission.waypoint_names:
-            if w == u or w in done or not instance.can_navigate(auv, u, w):
+        for w in instance.mission.waypoint_names:
+            if w == u or w in done:
                 continue
-            drain = instance.distance(u, w) * rate
-            if e < drain + reserve - m:
-                continue
-            left = e - drain
-            if w not in best or left > best[w]:
+            left = _after_leg(instance, auv, u, w, e)
+            if left is not None and (w not in best or left > best[w]):
                 best[w] = left
                 heapq.heappush(heap, (-left, w))
     return best
+
+
+def _after_leg(
+    instance: PlanningInstance, auv: str, u: str, w: str, e: Fraction
+) -> Fraction | None:
+    """The energy the domain's ``rexrov_navigate u -> w`` leaves ``auv`` from ``e``:
+    ``e - d(u, w) * rate`` when it may take the leg and ``e >= d(u, w) * rate +
+    reserve - m`` (the float margin ``m`` given to the AUV), else ``None``."""
+    if not instance.can_navigate(auv, u, w):
+        return None
+    drain = instance.nav_energy(auv, u, w)
+    key = ("domain_reserve",)
+    reserve = instance._memo.get(key)
+    if reserve is None:
+        reserve = instance._memo[key] = to_fraction(instance.mission.constants.navigation_reserve)
+    assert isinstance(reserve, Fraction)
+    if e < drain + reserve - ENERGY_MARGIN:
+        return None
+    return e - drain
 
 
 def _refuel_gaps(
@@ -561,14 +572,13 @@ def _refuel_gaps(
     mission = instance.mission
     if mission.asv is None:
         return []
-    rate = to_fraction(mission.auv(auv).consumption_rate)
     top = instance.refuel_max_energy(auv)
     gaps: list[tuple[Fraction, str, str]] = []
     for w, e in reach.items():
         dock = mission.refuel_dock(w)
         if dock is None or not mission.may_act(auv, dock) or not mission.has_distance(w, dock):
             continue
-        low = instance.distance(w, dock) * rate
+        low = instance.nav_energy(auv, w, dock)  # the refuel sails there: d(w, k) * rate
         if low - ENERGY_MARGIN <= top:  # else an empty window
             gaps.append((low - e, w, dock))
     return gaps
@@ -592,10 +602,6 @@ def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
     exploration's waypoint entered by a leg).  Such an AUV never refuels, and
     its energy only falls, so it never performs a goal.
     """
-    mission = instance.mission
-    v = mission.auv(auv)
-    rate = to_fraction(v.consumption_rate)
-    reserve = to_fraction(mission.constants.navigation_reserve)
     m = ENERGY_MARGIN
     reach = battery_reach(instance, auv)
     gaps = _refuel_gaps(instance, auv, reach)
@@ -606,11 +612,9 @@ def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
     def by_leg(wp: str) -> Fraction | None:
         """The most energy ``auv`` can enter ``wp`` with by a navigation."""
         found = [
-            e - instance.distance(u, wp) * rate
+            left
             for u, e in reach.items()
-            if u != wp
-            and instance.can_navigate(auv, u, wp)
-            and e >= instance.distance(u, wp) * rate + reserve - m
+            if u != wp and (left := _after_leg(instance, auv, u, wp, e)) is not None
         ]
         return max(found, default=None)
 
@@ -636,7 +640,7 @@ def stranded_for_good(instance: PlanningInstance, auv: str) -> str | None:
         if nearest is not None
         else "it can sail to no visit it could perform"
     )
-    return f"however {auv} sails from {v.start}, {refuel}, and {visit}"
+    return f"however {auv} sails from {instance.mission.auv(auv).start}, {refuel}, and {visit}"
 
 
 def _reachable(
@@ -930,16 +934,10 @@ def _stores_findings(instance: PlanningInstance) -> list[Finding]:
         origins[v.start] = max(origins.get(v.start, Fraction(0)), to_fraction(v.initial_energy))
         # a single leg into the TC is a walk too: when the energy it leaves may start
         # a refuel from the TC, so may the most energy any walk leaves (no search)
-        rate = to_fraction(v.consumption_rate)
-        reserve = to_fraction(mission.constants.navigation_reserve)
         direct = [
-            e if w == tc else e - instance.distance(w, tc) * rate
+            left
             for w, e in origins.items()
-            if w == tc
-            or (
-                instance.can_navigate(a, w, tc)
-                and e >= instance.distance(w, tc) * rate + reserve - ENERGY_MARGIN
-            )
+            if (left := e if w == tc else _after_leg(instance, a, w, tc, e)) is not None
         ]
         if direct and _may_refuel(instance, a, {tc: max(direct)}):
             return []
