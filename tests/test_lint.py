@@ -1,7 +1,8 @@
 """The code base passes ruff and mypy (strict), as configured in pyproject.toml.
 
 ruff covers the package, the tests, the examples and the benchmarks; mypy the
-package and the benchmarks (the scripts behind every figure the README quotes).
+package, the benchmarks (the scripts behind every figure the README quotes) and
+the examples (the README's snippets).
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ def test_ruff_is_clean() -> None:
 
 def test_mypy_strict_is_clean() -> None:
     proc = subprocess.run(
-        [_tool("mypy"), "--no-error-summary", "src/cpfleet", "benchmarks"],
+        [_tool("mypy"), "--no-error-summary", "src/cpfleet", "benchmarks", "examples"],
         cwd=ROOT,
         capture_output=True,
         text=True,
