@@ -22,6 +22,7 @@ from cpfleet.pddl.problem_writer import problem_to_pddl
 from cpfleet.plan.timed_plan import TimedPlan
 from cpfleet.planning import improve as improve_module
 from cpfleet.resources import domain_path
+from cpfleet.scenarios import apply_variant, generate
 from cpfleet.val import val_check_plan
 
 
@@ -121,3 +122,20 @@ def spy_chain_processes(monkeypatch: pytest.MonkeyPatch) -> dict[int, dict[str, 
 
     monkeypatch.setattr(improve_module, "_ChainProcess", Spy)
     return started
+
+
+def transit_mission() -> Mission:
+    """One AUV and one observation point beyond a charge of the dock before it.
+
+    A generated platform (problem_3's task mix, 5 regions) with the paper's
+    ``consumption-0.5`` variant, cut down to rexrov1 and the goals of ``ob_22``
+    (explore and target at ``wp33``, region 3).  From the AUV's start region
+    the only refuel in reach is at dock ``wp10``, 169 m from ``wp33``: a full
+    battery arrives with 15.2, short of the 35.1 the exploration needs.  A
+    pure navigation from ``wp10`` into the window of dock ``wp8`` (39 m from
+    ``wp33``) and a second refuel there reach it.
+    """
+    mission = apply_variant(generate(3, regions=5, robots=4, seed=473780), "consumption-0.5")
+    return mission.replace(
+        auvs=mission.auvs[:1], goals=tuple(g for g in mission.goals if g.target == "ob_22")
+    )

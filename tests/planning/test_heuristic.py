@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from missions import assert_valid_cpfleet, assert_valid_published, line_mission
+from missions import assert_valid_cpfleet, assert_valid_published, line_mission, transit_mission
 
+from cpfleet.planning import heuristic
 from cpfleet.planning.allocation import allocate
 from cpfleet.planning.export import schedule_to_plan
 from cpfleet.planning.heuristic import HeuristicError, construct_schedule
 from cpfleet.planning.instance import StepKind, compile_instance
 from cpfleet.planning.routes import coverage_problems
 from cpfleet.scenarios import load_preset
+from cpfleet.solvers.ortools.relaxation import hops_possible, relaxation_bound
 
 
 def test_small_mission_needs_refuel_and_send(validate_binary: Path) -> None:
@@ -119,7 +122,6 @@ def test_with_more_docks_than_it_tries_the_programme_still_plans_valid_routes(
     # eight docks: refuels after a pure navigation are cut to the ones that
     # reach the next visit soonest (heuristic._burns_toward); the routes built
     # so stay valid under the domain
-    from cpfleet.planning import heuristic
     from cpfleet.scenarios import generate
 
     calls: list[int] = []
@@ -139,3 +141,40 @@ def test_with_more_docks_than_it_tries_the_programme_still_plans_valid_routes(
     assert calls, "the cut did not fire"
     assert coverage_problems(inst, res.schedule) == []
     assert_valid_cpfleet(m, schedule_to_plan(inst, res.schedule))
+
+
+def test_a_visit_beyond_a_charge_of_every_dock_in_reach_is_planned_by_refuels_in_a_row(
+    validate_binary: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A refuel at wp10 leaves too little for the exploration at wp33: the route
+    sails on to dock wp8's window and refuels again (a hop), and the plan is
+    valid; without hops no route exists."""
+    m = transit_mission()
+    inst = compile_instance(m)
+    groups = {"rexrov1": [g.index for g in inst.groups]}
+    res = construct_schedule(inst, groups)
+    route = res.schedule.routes["rexrov1"]
+    kinds = [s.kind for s in route]
+    hop = [StepKind.REFUEL, StepKind.NAVIGATE, StepKind.REFUEL]
+    assert any(kinds[i : i + 3] == hop for i in range(len(kinds) - 2)), kinds
+    assert [s.waypoint for s in route if s.kind is StepKind.REFUEL][-2:] == ["wp10", "wp8"]
+    assert coverage_problems(inst, res.schedule) == []
+    plan = schedule_to_plan(inst, res.schedule)
+    assert_valid_cpfleet(m, plan)
+    # the routing relaxation knows such routes and stays below this one
+    assert hops_possible(inst, ["rexrov1"], {"wp33": Fraction(0)})
+    assert relaxation_bound(inst, groups, time_limit=1.0).makespan <= plan.makespan
+    monkeypatch.setattr(heuristic, "_HOPS", 0)
+    with pytest.raises(HeuristicError):
+        construct_schedule(inst, groups)
+
+
+@pytest.mark.parametrize("name", ["demo", *(f"problem_{i}" for i in range(1, 7))])
+def test_no_paper_mission_needs_refuels_in_a_row(name: str) -> None:
+    """A full battery reaches every visit and the TC from every dock of the
+    paper's missions, so their routes and bounds are those without hops."""
+    inst = compile_instance(load_preset(name, robots=3))
+    needs = {g.waypoint: Fraction(40) for g in inst.groups}
+    assert inst.transmission_centre is not None
+    needs[inst.transmission_centre] = Fraction(40)
+    assert not hops_possible(inst, [a.name for a in inst.auvs], needs)

@@ -8,7 +8,7 @@ import warnings
 from dataclasses import replace
 from pathlib import Path
 
-from missions import line_mission
+from missions import line_mission, transit_mission
 
 from cpfleet.cli import main
 from cpfleet.mission import AUV, Goal, GoalKind, Mission
@@ -166,4 +166,18 @@ def test_cli_writes_plan_report_and_problem(tmp_path: Path, validate_binary: Pat
         problem.read_text(),
         plan.read_text(),
     )
+    assert verdict.valid, verdict.reason
+
+
+def test_a_mission_wider_than_a_charge_is_solved_with_refuels_in_a_row(
+    validate_binary: Path,
+) -> None:
+    """The transit of ``missions.transit_mission`` (two refuels in a row) through
+    the whole pipeline: a valid plan, where before its verdict was unknown."""
+    m = transit_mission()
+    r = solve(m, mode="ga", time_limit=4, seed=0, workers=1, energy_model="domain")
+    assert r.status is Status.FEASIBLE, r.reason
+    assert r.plan is not None and r.plan_valid
+    assert r.lower_bound <= r.makespan
+    verdict = val_check_plan(domain_path().read_text(), problem_to_pddl(m), r.plan.to_text())
     assert verdict.valid, verdict.reason

@@ -388,8 +388,9 @@ def navigation_gain(instance: PlanningInstance) -> str | None:
     """Why a plan with pure navigations between steps may beat every plan without.
 
     CP-SAT's route model has no pure navigations (the heuristic's routes have
-    one before a refuel), so its optimum, bound and infeasibility proofs hold
-    under the domain only when such navigations cannot help.  They cannot when
+    one before a refuel, and one between refuels in a row), so its optimum,
+    bound and infeasibility proofs hold under the domain only when such
+    navigations cannot help.  They cannot when
 
     * the distance table is its own metric closure ``d = d*`` (every pair has
       a leg, none longer than a chain through other waypoints), so no

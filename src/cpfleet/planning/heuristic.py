@@ -30,7 +30,11 @@ For every AUV and its assigned visit groups the heuristic
    rate + reserve <= e`` and ``e - d(p, w) * rate`` in ``w``'s refuel window;
    the fastest per dock, and of more than :data:`_BURN_DOCKS` docks the ones
    from which the next visit is reached soonest, and fullest), so an AUV in
-   the dead zone below is not stuck for want of a visit to burn on;
+   the dead zone below is not stuck for want of a visit to burn on.  Where
+   even the refuel's full battery cannot reach the next visit (or make the
+   send due) from the dock, the refuel may be followed by another one after a
+   pure navigation, up to :data:`_HOPS` in a row: a transit from dock to dock
+   across a platform wider than one charge;
 3. makes sure some AUV **transmits** when the mission has a data goal: the
    AUV whose route grows least sends a full store once (groups are moved to
    an AUV first when no AUV would fill a store, and only when that fails a
@@ -894,6 +898,11 @@ _FILL_WORK = 3
 #: 271-goal mission's solves took 17 % (``ga``) and 27 % (``joint``) less time.
 _BURN_DOCKS = 6
 
+#: Refuels in a row the programme tries after a refuel from whose dock even a
+#: full battery cannot reach the next visit (see :func:`_programme`'s
+#: ``hops``): a transit across docks that each lie within one charge.
+_HOPS = 3
+
 
 def _burns_toward(
     vehicle: _Vehicle, burns: Sequence[tuple[_Burn, float]], toward: str | None
@@ -1164,12 +1173,68 @@ def _programme(
             return False
         if k == n or burns == 2:
             return True
+        return blocked(e, pos, k)
+
+    def blocked(e: float, pos: str, k: int) -> bool:
+        """Whether a state at ``pos`` with ``e`` cannot go on to visit ``k + 1``."""
         nxt = order[k]
         required = vehicle.visit(nxt)[0]
         if pos == nxt.waypoint:
             return (nxt.must_navigate_in and not inspected_before[k + 1]) or e < required + m
         leg = vehicle.leg(pos, nxt.waypoint)
         return leg is None or e < leg[1] + vehicle.reserve + m or e - leg[1] < required + m
+
+    def hops(
+        found: list[tuple[_State, str]],
+        k: int,
+        send: Sequence[tuple[bool, bool]] = (),
+    ) -> list[tuple[_State, str]]:
+        """Refuels after ``found``'s refuels: from a dock whence even a full battery
+        cannot reach the next visit (with ``send``: cannot make any of those
+        sends at the TC), a pure navigation and a refuel at another dock's
+        window, up to :data:`_HOPS` times in a row (a transit from dock to
+        dock; only where pure navigations are planned)."""
+        if burns == 0 or (k >= n and not send):
+            return []
+
+        def blocked_at(e: float, dock: str) -> bool:
+            if send:
+                return dock != tc and all(transmit(dock, e, ci, cs) is None for ci, cs in send)
+            return dock != order[k].waypoint and blocked(e, dock, k)
+
+        # every refuel of ``found`` and every hop leaves the same energy and
+        # stores, so of the states at one dock only the earliest counts
+        known: dict[str, float] = {}
+        for st, dock in found:
+            known[dock] = min(known.get(dock, math.inf), st.time)
+        soonest: dict[str, _State] = {}
+        frontier = found
+        for _ in range(_HOPS):
+            reached: dict[str, _State] = {}
+            for st, dock in frontier:
+                if not blocked_at(st.energy, dock):
+                    continue
+                for hop, to in with_refuel(st, dock, True):
+                    if hop.time < known.get(to, math.inf):
+                        known[to] = hop.time
+                        reached[to] = hop
+            soonest.update(reached)
+            frontier = [(st, dock) for dock, st in reached.items()]
+        return [(st, dock) for dock, st in soonest.items()]
+
+    def send_and_go_on(
+        options: list[tuple[_State, str]], base: _State, pos: str, ci: bool, cs: bool, k: int
+    ) -> None:
+        """Add the send from ``pos`` to ``options``, then the refuels after it and
+        their hops (before the last visit)."""
+        sent = with_send(base, pos, ci, cs)
+        if sent is None:
+            return
+        options.append(sent)
+        if k < n:
+            after_send = with_refuel(*sent, stuck(sent[0].energy, sent[1], k))
+            options.extend(after_send)
+            options.extend(hops(after_send, k))
 
     for k in range(first, n + 1):
         here = positions[k]
@@ -1203,20 +1268,23 @@ def _programme(
 
             work += _FILL_WORK * len(filled)
             for ci, cs, base in [(ci, cs, s) for ci, cs in combos] + filled:
-                sent = with_send(base, here, ci, cs)
-                if sent is not None:
-                    options.append(sent)
-                    if k < n:
-                        options.extend(with_refuel(*sent, stuck(sent[0].energy, sent[1], k)))
+                send_and_go_on(options, base, here, ci, cs, k)
             if k < n or combos:
                 # at the end a refuel only serves a send that needs the energy
-                for r in with_refuel(s, here, stuck(s.energy, here, k)):
+                refuels = with_refuel(s, here, stuck(s.energy, here, k))
+                for r in refuels:
                     if k < n:
                         options.append(r)
                     for ci, cs in combos:
                         sent = with_send(r[0], r[1], ci, cs)
                         if sent is not None:
                             options.append(sent)
+                if k < n:
+                    options.extend(hops(refuels, k))
+                # refuels in a row towards the TC, then the send due
+                for r in hops(refuels, k, combos) if combos else ():
+                    for ci, cs in combos:
+                        send_and_go_on(options, r[0], r[1], ci, cs, k)
             for ci, cs, base in filled:  # fill, refuel, then send
                 for r in with_refuel(base, here, stuck(base.energy, here, k)):
                     sent = with_send(r[0], r[1], ci, cs)

@@ -34,8 +34,15 @@ other nodes ``p`` and ``q``; removing both shortens the walk by at least
 ``min_w d*(p, w) + d*(w, k(w)) + d*(k(w), q) - d*(p, q) >= delta``, the least
 such detour over every ``p`` the AUV may come from (its start, its goals'
 waypoints, the TC), every ``q`` (its goals' waypoints, the TC) and every
-waypoint ``w`` a refuel may start from.  (A domain plan that refuels twice
-between two visits, hopping from dock to dock, is not covered.)
+waypoint ``w`` a refuel may start from.  A refuel may also follow a refuel
+(a *hop*: a pure navigation from the dock to another dock's window), which
+cpfleet's routes do only where the battery a refuel leaves cannot reach some
+step from a dock (:func:`hops_possible`).  Such a pool's ``p`` include the
+docks: removing a chain ``p, k_1, ..., k_j, q`` of refuels saves at least the
+first one's detour towards ``q`` plus, for each later one, a detour from the
+dock before it, so ``j delta`` still holds; its refuels on the legs are not
+bounded (two refuels may share a leg).  Where no hop is possible, a domain
+plan that refuels twice between two visits is not covered.
 
 **Runs at the TC.**  After the docks are removed, call a *run* a maximal
 sequence of TC occurrences with no goal visit in between; merging each run
@@ -186,7 +193,12 @@ from functools import partial
 import numpy as np
 from ortools.sat.python import cp_model
 
-from cpfleet.planning.instance import PlanningInstance, VisitOption, least_sends
+from cpfleet.planning.instance import (
+    ENERGY_MARGIN,
+    PlanningInstance,
+    VisitOption,
+    least_sends,
+)
 from cpfleet.solvers.ortools.cpsat import new_solver, run_solver
 from cpfleet.vocabulary import to_fraction
 
@@ -824,6 +836,36 @@ def refuel_stops(
     return tuple(sorted(found))
 
 
+def hops_possible(
+    instance: PlanningInstance, auvs: Collection[str], needs: Mapping[str, Fraction]
+) -> bool:
+    """Whether a route of ``auvs`` may refuel twice in a row (a hop from dock to dock).
+
+    cpfleet's routes refuel again right after a refuel (a pure navigation
+    from the dock, then a refuel at another dock's window) only where even the
+    energy a refuel leaves cannot reach the next step from the dock: a target
+    waypoint (a visit's, or the TC) without a leg from it, or with
+    ``after < d * rate + max(reserve, need)``, ``need`` the most energy a
+    step there requires (``needs``), less a few of the planners' energy
+    margins (theirs, on the other side).  Otherwise no route holds a hop.
+    """
+    slack = 8 * ENERGY_MARGIN
+    for a in auvs:
+        after = instance.energy_after_refuel(a)
+        reserve = instance.nav_reserve(a)
+        docks = {d for w in instance.mission.waypoint_names
+                 if (d := instance.refuel_dock(a, w)) is not None}  # fmt: skip
+        for dock in docks:
+            for q, need in needs.items():
+                if q == dock:
+                    continue
+                if not instance.mission.has_distance(dock, q):
+                    return True
+                if after < instance.nav_energy(a, dock, q) + max(reserve, need) + slack:
+                    return True
+    return False
+
+
 def _refuel_detour(
     stops: Sequence[tuple[int, int]],
     froms: Collection[str],
@@ -1009,6 +1051,30 @@ def _pool_bound(
                 min(to_fraction(c.navigation_reserve), instance.energy_after_refuel(v.name)) - most,
             )
     stops = refuel_stops(instance, pool.auvs, index)
+    # a refuel may follow a refuel (a hop) where a dock's full battery cannot
+    # reach a step: such a refuel's detour starts at a dock, and two refuels
+    # may share a leg, which the refuels on the legs do not price.  Every
+    # visit the AUVs may make counts (a hop towards a visit outside the pool
+    # leaves two docks side by side once that visit is removed from the walk)
+    needs: dict[str, Fraction] = {}
+    for group in instance.groups:
+        for a in pool.auvs:
+            if (o := instance.option(a, group.index)) is not None:
+                needs[group.waypoint] = max(
+                    needs.get(group.waypoint, Fraction(0)), o.energy_required
+                )
+    if tc is not None:
+        needs[tc] = max(
+            (
+                instance.transmit_energy(a, image, sample)[0]
+                for a in pool.auvs
+                for image, sample in ((True, False), (False, True), (True, True))
+            ),
+            default=Fraction(0),
+        )
+    hop = hops_possible(instance, pool.auvs, needs)
+    if hop:
+        froms |= {instance.mission.waypoint_names[k] for _, k in stops}
     can_refuel, delta = _refuel_detour(stops, froms, tos, index, closure)
     # what every refuel leaves in the battery, and the least detour the
     # battery pays for a refuel (its dock leg at least floor / rate metres)
@@ -1017,7 +1083,7 @@ def _pool_bound(
     if can_refuel and floor > 0 and rate > 0:
         _, battery_delta = _refuel_detour(stops, froms, tos, index, closure, float(floor / rate))
     terms: RefuelTerms | None = None
-    if refuel_legs and can_refuel and after > 0:
+    if refuel_legs and can_refuel and after > 0 and not hop:
         terms = RefuelTerms(
             stops=stops,
             after=after,
