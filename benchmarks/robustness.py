@@ -12,6 +12,10 @@ prints one line per mission and the counts per status; ``invalid`` and
 ``crash`` should be 0.
 
     python benchmarks/robustness.py [--missions 60] [--seed 7] [--time-limit 3] [--workers 1]
+                                    [--energy-model safe|domain] [--no-ceiling]
+
+``--no-ceiling`` gives every stage its whole work however long it takes, so
+that two runs (two trees, say) give the same plans.
 """
 
 from __future__ import annotations
@@ -62,7 +66,9 @@ def _draw(rng: random.Random) -> _Case:
     )
 
 
-def _solve(case: _Case, time_limit: float, workers: int) -> tuple[str, str]:
+def _solve(
+    case: _Case, time_limit: float, workers: int, energy_model: str = "safe", ceiling: bool = True
+) -> tuple[str, str]:
     """``(outcome, detail)``: the status (with VAL's verdict on a plan), ``invalid``
     (a plan cpfleet's checker or VAL rejects, or no plan and no reason) or, from
     :func:`main`, ``crash``."""
@@ -81,6 +87,8 @@ def _solve(case: _Case, time_limit: float, workers: int) -> tuple[str, str]:
             seed=0,
             workers=workers,
             problem=path if case.pddl else None,
+            energy_model=energy_model,
+            ceiling=ceiling,
         )
         status = result.status.value
         if result.plan is None:
@@ -101,10 +109,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--time-limit", type=float, default=3.0)
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--energy-model", choices=["safe", "domain"], default="safe")
+    parser.add_argument("--no-ceiling", action="store_true")
     args = parser.parse_args(argv)
     print(describe())
     print(
-        f"{args.missions} missions (seed {args.seed}), {args.time_limit} s, {args.workers} workers"
+        f"{args.missions} missions (seed {args.seed}), {args.time_limit} s, "
+        f"{args.workers} workers, energy model {args.energy_model}"
+        + (", no ceiling" if args.no_ceiling else "")
     )
     rng = random.Random(args.seed)
     counts: Counter[str] = Counter()
@@ -112,7 +124,9 @@ def main(argv: list[str] | None = None) -> int:
         case = _draw(rng)
         settings = " ".join(f"{k}={v}" for k, v in asdict(case).items())
         try:
-            outcome, detail = _solve(case, args.time_limit, args.workers)
+            outcome, detail = _solve(
+                case, args.time_limit, args.workers, args.energy_model, not args.no_ceiling
+            )
         except Exception:  # a crash is what this looks for
             outcome, detail = "crash", traceback.format_exc(limit=3).strip().splitlines()[-1]
         counts[outcome] += 1
