@@ -12,16 +12,24 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+from missions import line_mission
 
 import cpfleet.planning.allocation as allocation_module
 from cpfleet.mission import Mission
 from cpfleet.pipeline import solve
 from cpfleet.planning.allocation import allocate
-from cpfleet.planning.diagnosis import REASON_LIMIT, Diagnosis, Finding, diagnose
+from cpfleet.planning.diagnosis import (
+    REASON_LIMIT,
+    Diagnosis,
+    Finding,
+    diagnose,
+    shortcut,
+    unreachable_by_walks,
+)
 from cpfleet.planning.heuristic import construct_schedule
 from cpfleet.planning.instance import compile_instance
 from cpfleet.result import Status
-from cpfleet.scenarios import load_preset
+from cpfleet.scenarios import apply_variant, generate, load_preset, with_static_refuelling
 from cpfleet.solvers.ortools import solve_cp
 
 
@@ -223,3 +231,40 @@ def test_a_closed_refuel_window_is_named_even_when_it_proves_nothing() -> None:
     result = solve(mission, time_limit=2.0, workers=1, energy_margin=0.2, check=False)
     assert result.plan is None and result.status is Status.UNKNOWN
     assert result.reason is not None and "no refuel window" in result.reason
+
+
+def test_a_visit_out_of_reach_of_every_walk_is_definite_despite_rounding_shortcuts() -> None:
+    """A generated platform with the paper's ``consumption-0.5`` variant and one
+    dock: ob_1's exploration needs 35.12 on arrival at wp11, 181 m from the
+    dock, which a full battery leaves 9.4.  The distance table has chains of
+    legs that beat a leg by a rounding error (collinear waypoints), so the
+    single-leg test alone proved nothing; the walks' reach proves it."""
+    m = with_static_refuelling(
+        apply_variant(generate(5, regions=4, robots=1, seed=19508), "consumption-0.5")
+    )
+    instance = compile_instance(m)
+    assert shortcut(instance) is not None
+    group = next(g for g in instance.groups if g.name == "ob_1[explore]")
+    assert unreachable_by_walks(instance, "rexrov1", group)
+    diagnosis = diagnose(instance)
+    assert diagnosis.infeasible
+    found = next(f for f in diagnosis.findings if group.index in f.groups)
+    assert found.kind == "unreachable" and found.definite
+
+
+def test_a_visit_a_chain_of_legs_reaches_stays_open() -> None:
+    """The line mission with the leg wp0 -> wp24 made 1 000 m long: a leg from
+    the start or the dock cannot reach ob_4, the chain along the other points
+    can, so the finding is not definite (the visit is planned on the way)."""
+    m = line_mission()
+    legs = {(a.name, b.name): m.euclidean_distance(a.name, b.name)
+            for a in m.waypoints for b in m.waypoints if a.name != b.name}  # fmt: skip
+    for pair in (("wp0", "wp24"), ("wp24", "wp0"), ("wp11", "wp24"), ("wp24", "wp11")):
+        legs[pair] = 1000.0
+    m = dataclasses.replace(m, distance_table=legs)
+    instance = compile_instance(m)
+    assert shortcut(instance) is not None
+    group = next(g for g in instance.groups if g.waypoint == "wp24")
+    assert not unreachable_by_walks(instance, "rexrov1", group)
+    diagnosis = diagnose(instance)
+    assert not diagnosis.infeasible

@@ -14,7 +14,11 @@ transmissions), so a solver need not run.
   battery, with
 
   .. math:: e \\ge d \\cdot rate + reserve + m, \\qquad
-            e - d \\cdot rate \\ge e_{required} + m;
+            e - d \\cdot rate \\ge e_{required} + m
+
+  (definite under the domain when the distance table is its own metric
+  closure, or else when no walk of navigations from the start or a dock gets
+  there with the energy any of its actions needs: :func:`unreachable_by_walks`);
 
 * an AUV that has goals only it can do but can neither do them from its start
   nor reach any refuel (the refuel window ``d * rate <= e <= threshold * C``
@@ -82,6 +86,7 @@ __all__ = [
     "shortcut",
     "stranded_for_good",
     "stranded_reason",
+    "unreachable_by_walks",
 ]
 
 #: Most characters of :attr:`Diagnosis.reason` (the full list is :attr:`Diagnosis.findings`).
@@ -696,6 +701,53 @@ def _reachable(
     )
 
 
+def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup) -> bool:
+    """Whether no sequence of domain actions lets ``auv`` start any action of ``group``.
+
+    Every energy an AUV has lies on a walk of navigations from its start (its
+    initial energy) or from a dock it refuelled at (at most its capacity: a
+    refuel sets the battery to it, and the walk begins after the undock), and
+    only refuels raise it: :func:`battery_reach` from all those origins gives
+    the most energy it can have at each waypoint.  When that lies below the
+    least ``min_energy`` of the group's actions at its waypoint (entered by a
+    leg where the visit explores), the AUV never performs any of the group's
+    actions, chains of legs through other waypoints included.  The float margin
+    is given to the AUV, so the test errs towards ``False``.
+    """
+    option = instance.option(auv, group.index)
+    if option is None or not option.actions:
+        return option is None
+    key = ("reach_with_refuels", auv)
+    reach = instance._memo.get(key)
+    if reach is None:
+        mission = instance.mission
+        v = mission.auv(auv)
+        assert v.initial_energy is not None
+        origins = {v.start: to_fraction(v.initial_energy)}
+        if mission.asv is not None:
+            capacity = to_fraction(v.energy_capacity)
+            for w in mission.waypoint_names:
+                dock = instance.refuel_dock(auv, w)
+                if dock is not None:
+                    origins[dock] = max(origins.get(dock, Fraction(0)), capacity)
+        reach = instance._memo[key] = _walk_reach(instance, auv, origins)
+    assert isinstance(reach, dict)
+    wp = group.waypoint
+    if option.must_navigate_in:
+        entered = [
+            left
+            for u, e in reach.items()
+            if u != wp and (left := _after_leg(instance, auv, u, wp, e)) is not None
+        ]
+        arrive = max(entered, default=None)
+    else:
+        arrive = reach.get(wp)
+    if arrive is None:
+        return True
+    need = min(a.min_energy for a in option.actions)
+    return arrive < need - ENERGY_MARGIN
+
+
 def reachable_waypoints(instance: PlanningInstance, auv: str) -> frozenset[str]:
     """The waypoints a route of ``auv`` can ever be at, whatever its battery.
 
@@ -773,6 +825,7 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
             continue
         causes: list[tuple[str, str]] = []
         stranded_here: list[str] = []  # AUVs whose cause is being stranded at their start
+        walks_may_help = False  # a chain of legs may reach the visit better than a leg
         for auv in candidates:
             if auv not in reach:
                 reach[auv] = reachable_waypoints(instance, auv)
@@ -796,16 +849,18 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                 causes.append(("stranded", why))
                 continue
             causes.append(("unreachable", why))
+            if not unreachable_by_walks(instance, auv, group):
+                walks_may_help = True
         else:
             kinds = {kind for kind, _ in causes}
             cause = "; ".join(why for _, why in causes)
             # a stranded AUV that can still navigate proves nothing under the
             # domain unless no walk of navigations helps it either, nor does a
-            # battery's reach when a chain of legs is shorter than a leg (the
-            # reach is measured along single legs)
+            # battery's reach along single legs when a chain of legs is shorter
+            # than a leg, unless the walks' reach proves it too
             definite = all(
                 not can_move(instance, a) or for_good.get(a) is not None for a in stranded_here
-            ) and ("unreachable" not in kinds or shortcut(instance) is None)
+            ) and ("unreachable" not in kinds or shortcut(instance) is None or not walks_may_help)
             if kinds == {"stranded"}:
                 kind, template = "stranded", "every AUV able to perform {subject} is stranded"
             elif kinds == {"no_path"}:
