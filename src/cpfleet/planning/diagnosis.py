@@ -709,10 +709,10 @@ def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup
     refuel sets the battery to it, and the walk begins after the undock), and
     only refuels raise it: :func:`battery_reach` from all those origins gives
     the most energy it can have at each waypoint.  When that lies below the
-    least ``min_energy`` of the group's actions at its waypoint (entered by a
-    leg where the visit explores), the AUV never performs any of the group's
-    actions, chains of legs through other waypoints included.  The float margin
-    is given to the AUV, so the test errs towards ``False``.
+    least ``min_energy`` of the group's actions at its waypoint, the AUV never
+    performs any of the group's actions, chains of legs through other
+    waypoints included.  The float margin is given to the AUV, so the test
+    errs towards ``False``.
     """
     option = instance.option(auv, group.index)
     if option is None or not option.actions:
@@ -732,18 +732,12 @@ def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup
                     origins[dock] = max(origins.get(dock, Fraction(0)), capacity)
         reach = instance._memo[key] = _walk_reach(instance, auv, origins)
     assert isinstance(reach, dict)
-    wp = group.waypoint
-    if option.must_navigate_in:
-        entered = [
-            left
-            for u, e in reach.items()
-            if u != wp and (left := _after_leg(instance, auv, u, wp, e)) is not None
-        ]
-        arrive = max(entered, default=None)
-    else:
-        arrive = reach.get(wp)
+    # (the waypoint's own reach, not only by a leg, even for an exploration:
+    # another AUV's navigation may inspect the point the AUV starts or docks at)
+    arrive = reach.get(group.waypoint)
     if arrive is None:
         return True
+    assert isinstance(arrive, Fraction)
     need = min(a.min_energy for a in option.actions)
     return arrive < need - ENERGY_MARGIN
 
