@@ -1194,7 +1194,7 @@ def _programme(
         sends at the TC), a pure navigation and a refuel at another dock's
         window, up to :data:`_HOPS` times in a row (a transit from dock to
         dock; only where pure navigations are planned)."""
-        if burns == 0 or (k >= n and not send):
+        if burns == 0 or not found or (k >= n and not send):
             return []
 
         def blocked_at(e: float, dock: str) -> bool:

@@ -866,6 +866,39 @@ def hops_possible(
     return False
 
 
+def _pool_hops(instance: PlanningInstance, auvs: tuple[str, ...]) -> bool:
+    """:func:`hops_possible` for a pool's AUVs, once per mission and pool.
+
+    Every visit the AUVs may make counts, not only the pool's groups (a hop
+    towards a visit outside the pool leaves two docks side by side once that
+    visit is removed from the walk), with the most energy any of their options
+    there requires; the TC with the most a send requires.
+    """
+    key = ("pool_hops", auvs)
+    cached = instance._memo.get(key)
+    if isinstance(cached, bool):
+        return cached
+    needs: dict[str, Fraction] = {}
+    for group in instance.groups:
+        for a in auvs:
+            if (o := instance.option(a, group.index)) is not None:
+                needs[group.waypoint] = max(
+                    needs.get(group.waypoint, Fraction(0)), o.energy_required
+                )
+    tc = instance.transmission_centre
+    if tc is not None:
+        needs[tc] = max(
+            (
+                instance.transmit_energy(a, image, sample)[0]
+                for a in auvs
+                for image, sample in ((True, False), (False, True), (True, True))
+            ),
+            default=Fraction(0),
+        )
+    found = instance._memo[key] = hops_possible(instance, auvs, needs)
+    return found
+
+
 def _refuel_detour(
     stops: Sequence[tuple[int, int]],
     froms: Collection[str],
@@ -1053,26 +1086,8 @@ def _pool_bound(
     stops = refuel_stops(instance, pool.auvs, index)
     # a refuel may follow a refuel (a hop) where a dock's full battery cannot
     # reach a step: such a refuel's detour starts at a dock, and two refuels
-    # may share a leg, which the refuels on the legs do not price.  Every
-    # visit the AUVs may make counts (a hop towards a visit outside the pool
-    # leaves two docks side by side once that visit is removed from the walk)
-    needs: dict[str, Fraction] = {}
-    for group in instance.groups:
-        for a in pool.auvs:
-            if (o := instance.option(a, group.index)) is not None:
-                needs[group.waypoint] = max(
-                    needs.get(group.waypoint, Fraction(0)), o.energy_required
-                )
-    if tc is not None:
-        needs[tc] = max(
-            (
-                instance.transmit_energy(a, image, sample)[0]
-                for a in pool.auvs
-                for image, sample in ((True, False), (False, True), (True, True))
-            ),
-            default=Fraction(0),
-        )
-    hop = hops_possible(instance, pool.auvs, needs)
+    # may share a leg, which the refuels on the legs do not price
+    hop = _pool_hops(instance, pool.auvs)
     if hop:
         froms |= {instance.mission.waypoint_names[k] for _, k in stops}
     can_refuel, delta = _refuel_detour(stops, froms, tos, index, closure)
