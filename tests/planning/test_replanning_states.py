@@ -261,11 +261,12 @@ def test_battery_reach_is_the_most_energy_any_walk_arrives_with(
     assert battery_reach(instance, "rexrov1") == best
 
 
-def _far_tc(images: int) -> Mission:
+def _far_tc(images: int, targets: int = 0) -> Mission:
     """One AUV (rate 0.5) by a dock at wp1 with ``images`` image goals west of it, and
     the TC 100 m east: the AUV arrives there with 52.5 at most (from its start), and
     from there no refuel window (the dock's needs 50, the bound is 30) nor any other
-    waypoint is within reach."""
+    waypoint is within reach.  The last ``targets`` observation points have a
+    target goal instead of the image."""
     points = [Waypoint("wp0", 5, 0), Waypoint("wp1", 0, 0), Waypoint("wp2", 100, 0)]
     points += [Waypoint(f"wp{3 + i}", -10 * (i % 3), 10 + 10 * (i // 3)) for i in range(images)]
     return Mission(
@@ -279,7 +280,10 @@ def _far_tc(images: int) -> Mission:
         auvs=(AUV("rexrov1", "wp0", consumption_rate=0.5, camera="rexrov1_camera"),),
         asv=ASV("wamv1", "wp1"),
         goals=(
-            *(Goal(GoalKind.IMAGE, f"ob_{i + 1}") for i in range(images)),
+            *(
+                Goal(GoalKind.IMAGE if i < images - targets else GoalKind.TARGET, f"ob_{i + 1}")
+                for i in range(images)
+            ),
             Goal(GoalKind.DATA, "wp2"),
         ),
     )
@@ -294,6 +298,23 @@ def test_no_refuel_after_a_send_bounds_the_takes_by_the_store() -> None:
     assert stores.definite and "at most 5 of the mission's 6 image goals" in stores.message
     result = solve(_far_tc(6), time_limit=1.0, workers=1, check=False)
     assert result.status is Status.INFEASIBLE
+
+
+def test_a_target_goal_takes_an_image_into_the_bound_of_the_stores() -> None:
+    # 4 images and 2 targets: identifying a target stores an image, so the store
+    # of 5 needs a send before the sixth take, after which nothing is in reach
+    mission = _far_tc(6, targets=2)
+    diagnosis = diagnose(compile_instance(mission))
+    assert diagnosis.infeasible
+    (stores,) = [f for f in diagnosis.findings if f.kind == "stores"]
+    assert stores.definite
+    assert "at most 5 of the mission's 6 image and target goals" in stores.message
+    # 3 images and 2 targets fit the store: planned, and valid
+    mission = _far_tc(5, targets=2)
+    assert not any(f.kind == "stores" for f in diagnose(compile_instance(mission)).findings)
+    result = solve(mission, time_limit=2.0, workers=1, seed=0)
+    assert result.status is Status.FEASIBLE and result.plan is not None
+    assert_valid_cpfleet(mission, result.plan)
 
 
 def test_a_store_that_holds_every_take_before_the_send_is_not_bounded() -> None:

@@ -37,8 +37,9 @@ transmissions), so a solver need not run.
   energy it can arrive anywhere with reaches no refuel window and no action
   of any visit it could perform);
 * more image (or sample) goals than the fleet can take when no AUV can refuel
-  after a send (:func:`_stores_findings`): before its first send an AUV takes
-  no more than its empty store holds, and after it only what lies within its
+  after a send, a target goal counting as an image (its identification stores
+  one; :func:`_stores_findings`): before its first send an AUV takes no more
+  than its empty store holds, and after it only what lies within its
   battery's reach of the TC;
 * a data goal without a transmission centre the AUVs may act at, or with no
   AUV able to fill a store exactly (a send needs a full store), counting the
@@ -932,23 +933,27 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
 
 
 def _stores_findings(instance: PlanningInstance) -> list[Finding]:
-    """The goals of a kind (images, samples) the fleet cannot all take when no AUV
+    """The goals of a store (images, samples) the fleet cannot all take when no AUV
     can refuel after a send.
 
-    Before an AUV's first send its store of a kind only fills: a take needs
-    ``level < C`` and adds at least one unit, so at most ``C - l_0`` takes
-    come first.  With ``E`` the most energy the AUV can arrive at the TC with
-    (:func:`battery_reach` from its start and from a full charge at every dock
-    it may act at), when no refuel window is within reach of ``(TC, E)``, the
-    AUV never refuels after a send, so every take after its first send is at an
-    observation point within that reach.  An AUV that cannot reach the TC never
-    sends.  The goals of the kind ``N`` need
+    Each image goal needs a ``rexrov_take_image`` and each target goal a
+    ``rexrov_target_id``, which stores an image too; each sample goal a
+    ``rexrov_take_sample_data``.  Before an AUV's first send its store only
+    fills: a take needs ``level < C`` and adds at least one unit, so at most
+    ``C - l_0`` takes come first.  With ``E`` the most energy the AUV can
+    arrive at the TC with (:func:`battery_reach` from its start and from a
+    full charge at every dock it may act at), when no refuel window is within
+    reach of ``(TC, E)``, the AUV never refuels after a send, so every take
+    after its first send is at an observation point within that reach.  An
+    AUV that cannot reach the TC never sends.  The ``N`` goals of the store
+    need
 
     .. math:: \\sum_a \\big(\\max(0, C_a - l_{0,a}) + P_a\\big) \\ge N
 
-    (``P_a`` the goals of the kind within reach after a send, 0 for an AUV that
-    may refuel then, which makes the sum unbounded, or that never sends; AUVs
-    without the sensor count nothing).  Each failing kind is a definite finding.
+    (``P_a`` those within reach after a send, 0 for an AUV that may refuel
+    then, which makes the sum unbounded, or that never sends; AUVs without the
+    camera, which target goals need too, or the perception sensor count
+    nothing).  Each failing store is a definite finding.
     """
     mission = instance.mission
     tc = instance.transmission_centre
@@ -956,7 +961,10 @@ def _stores_findings(instance: PlanningInstance) -> list[Finding]:
         (GoalKind.IMAGE, Capability.CAMERA, "image", "images"),
         (GoalKind.SAMPLE, Capability.PERCEPTION, "sample", "samples"),
     )
-    wanted = {kind: [g for g in mission.goals if g.kind is kind] for kind, *_ in kinds}
+    # the goals whose one action takes into a store: an image (``rexrov_take_image``)
+    # or a target (``rexrov_target_id`` stores an image), a sample
+    takes = {GoalKind.IMAGE: (GoalKind.IMAGE, GoalKind.TARGET), GoalKind.SAMPLE: (GoalKind.SAMPLE,)}
+    wanted = {kind: [g for g in mission.goals if g.kind in takes[kind]] for kind, *_ in kinds}
 
     def room(sensor: Capability, image: bool) -> int:
         """The takes the empty stores of the AUVs with ``sensor`` hold."""
@@ -1020,11 +1028,14 @@ def _stores_findings(instance: PlanningInstance) -> list[Finding]:
             most += max(0, capacity - level) + later
         if most < len(goals):
             where = f"the TC {tc}" if tc is not None else "no TC"
+            named = f"{one} goals"
+            if any(g.kind is GoalKind.TARGET for g in goals):
+                named = f"{one} and target goals (identifying a target stores an image)"
             found.append(
                 Finding(
                     "stores",
-                    f"the fleet can take at most {most} of the mission's {len(goals)} {one} "
-                    f"goals: no AUV can refuel after a send (from the most energy it can arrive "
+                    f"the fleet can take at most {most} of the mission's {len(goals)} {named}"
+                    f": no AUV can refuel after a send (from the most energy it can arrive "
                     f"at {where} with, no refuel window is within reach), so before its first "
                     f"send each takes no more {many} than its empty {one} store holds, and "
                     f"after it only those within reach of the TC",
