@@ -124,6 +124,24 @@ def spy_chain_processes(monkeypatch: pytest.MonkeyPatch) -> dict[int, dict[str, 
     return started
 
 
+def send_and_refuel_mission() -> Mission:
+    """One AUV whose sixth image needs a send, and a refuel after it, first.
+
+    A generated uniform platform (4 regions) with the paper's
+    ``consumption-0.5`` variant, cut down to rexrov1 and the goals of ``ob_2``,
+    ``ob_9``, ``ob_10``, ``ob_11`` and ``ob_12``: six takes into a store of
+    five.  The TC ``wp10`` lies 85 to 93 m from every dock, so the AUV
+    arrives there with at most 57.3 (from a full charge) and cannot sail
+    from it to any visit (96 m and more, at 0.5 a metre over a reserve of 10);
+    only a refuel that sails from the TC to dock ``wp6`` (its window) does.
+    """
+    mission = apply_variant(generate(None, regions=4, robots=3, seed=772806), "consumption-0.5")
+    keep = {"ob_2", "ob_9", "ob_10", "ob_11", "ob_12"}
+    return mission.replace(
+        auvs=mission.auvs[:1], goals=tuple(g for g in mission.goals if g.target in keep)
+    )
+
+
 def transit_mission() -> Mission:
     """One AUV and one observation point beyond a charge of the dock before it.
 

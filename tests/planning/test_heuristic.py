@@ -6,7 +6,13 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from missions import assert_valid_cpfleet, assert_valid_published, line_mission, transit_mission
+from missions import (
+    assert_valid_cpfleet,
+    assert_valid_published,
+    line_mission,
+    send_and_refuel_mission,
+    transit_mission,
+)
 
 from cpfleet.planning import heuristic
 from cpfleet.planning.allocation import allocate
@@ -167,6 +173,24 @@ def test_a_visit_beyond_a_charge_of_every_dock_in_reach_is_planned_by_refuels_in
     monkeypatch.setattr(heuristic, "_HOPS", 0)
     with pytest.raises(HeuristicError):
         construct_schedule(inst, groups)
+
+
+@pytest.mark.parametrize("energy_model", ["domain", "safe"])
+def test_a_send_that_leaves_no_visit_in_reach_is_followed_by_a_refuel(
+    energy_model: str, validate_binary: Path
+) -> None:
+    m = send_and_refuel_mission()
+    inst = compile_instance(m, energy_model)
+    res = construct_schedule(inst, {"rexrov1": [g.index for g in inst.groups]})
+    route = res.schedule.routes["rexrov1"]
+    kinds = [s.kind for s in route]
+    # the store fills after five takes: refuel, send, refuel (from the TC), then the sixth
+    i = kinds.index(StepKind.TRANSMIT)
+    assert kinds[i - 1] is StepKind.REFUEL and kinds[i + 1] is StepKind.REFUEL, kinds
+    assert StepKind.GOAL in kinds[i + 2 :]
+    assert coverage_problems(inst, res.schedule) == []
+    plan = schedule_to_plan(inst, res.schedule)
+    assert_valid_cpfleet(m, plan)
 
 
 @pytest.mark.parametrize("name", ["demo", *(f"problem_{i}" for i in range(1, 7))])

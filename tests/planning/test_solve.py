@@ -8,7 +8,7 @@ import warnings
 from dataclasses import replace
 from pathlib import Path
 
-from missions import line_mission, transit_mission
+from missions import line_mission, send_and_refuel_mission, transit_mission
 
 from cpfleet.cli import main
 from cpfleet.mission import AUV, Goal, GoalKind, Mission
@@ -176,6 +176,21 @@ def test_a_mission_wider_than_a_charge_is_solved_with_refuels_in_a_row(
     the whole pipeline: a valid plan, where before its verdict was unknown."""
     m = transit_mission()
     r = solve(m, mode="ga", time_limit=4, seed=0, workers=1, energy_model="domain")
+    assert r.status is Status.FEASIBLE, r.reason
+    assert r.plan is not None and r.plan_valid
+    assert r.lower_bound <= r.makespan
+    verdict = val_check_plan(domain_path().read_text(), problem_to_pddl(m), r.plan.to_text())
+    assert verdict.valid, verdict.reason
+
+
+def test_a_mission_whose_send_strands_the_auv_but_for_a_refuel_is_solved(
+    validate_binary: Path,
+) -> None:
+    """``missions.send_and_refuel_mission`` (a send, then a refuel from the TC)
+    through the whole pipeline: a valid plan, where before its verdict was
+    unknown."""
+    m = send_and_refuel_mission()
+    r = solve(m, mode="ga", time_limit=4, seed=0, workers=1)
     assert r.status is Status.FEASIBLE, r.reason
     assert r.plan is not None and r.plan_valid
     assert r.lower_bound <= r.makespan

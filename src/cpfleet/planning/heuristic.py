@@ -10,9 +10,11 @@ For every AUV and its assigned visit groups the heuristic
    groups it does not mention inserted where they lengthen it least;
 2. **inserts stations** into the order by dynamic programming over the gaps
    between visits.  In each gap the AUV may transmit (``T``), refuel (``R``),
-   or both in either order.  The state after visit ``k`` is the energy left,
-   the elapsed time, the two store levels and whether anything was sent.  The rules are the
-   domain's: a refuel only from a waypoint with a dock, with
+   both in either order, or ``R T R`` (a TC far from the docks: the battery
+   a refuel leaves may make the send but not the next visit).  The state
+   after visit ``k`` is the energy left, the elapsed time, the two store
+   levels and whether anything was sent.  The rules are the domain's: a
+   refuel only from a waypoint with a dock, with
    ``d * rate + m <= e <= threshold * capacity - m`` (so the route must burn
    energy down before refuelling), a navigation needs
    ``d * rate + reserve + m``, a visit its ``energy_required + m``; a store
@@ -1223,15 +1225,22 @@ def _programme(
         return [(st, dock) for dock, st in soonest.items()]
 
     def send_and_go_on(
-        options: list[tuple[_State, str]], base: _State, pos: str, ci: bool, cs: bool, k: int
+        options: list[tuple[_State, str]],
+        base: _State,
+        pos: str,
+        ci: bool,
+        cs: bool,
+        k: int,
+        needed: bool = False,
     ) -> None:
         """Add the send from ``pos`` to ``options``, then the refuels after it and
-        their hops (before the last visit)."""
+        their hops (before the last visit; with ``needed``, only when the send
+        leaves the AUV unable to go on to the next visit)."""
         sent = with_send(base, pos, ci, cs)
         if sent is None:
             return
         options.append(sent)
-        if k < n:
+        if k < n and (not needed or blocked(sent[0].energy, sent[1], k)):
             after_send = with_refuel(*sent, stuck(sent[0].energy, sent[1], k))
             options.extend(after_send)
             options.extend(hops(after_send, k))
@@ -1275,10 +1284,10 @@ def _programme(
                 for r in refuels:
                     if k < n:
                         options.append(r)
+                    # refuel, send, and refuel again where the send leaves
+                    # the next visit out of reach (a TC far from the docks)
                     for ci, cs in combos:
-                        sent = with_send(r[0], r[1], ci, cs)
-                        if sent is not None:
-                            options.append(sent)
+                        send_and_go_on(options, r[0], r[1], ci, cs, k, needed=True)
                 if k < n:
                     options.extend(hops(refuels, k))
                 # refuels in a row towards the TC, then the send due
