@@ -268,3 +268,37 @@ def test_a_visit_a_chain_of_legs_reaches_stays_open() -> None:
     assert not unreachable_by_walks(instance, "rexrov1", group)
     diagnosis = diagnose(instance)
     assert not diagnosis.infeasible
+
+
+def _isolated_dock_mission(rate: float = 0.5) -> Mission:
+    """A generated platform (problem_2's mix, 6 regions, 6 AUVs) with the
+    paper's ``consumption-0.5`` variant: dock wp11 lies 186 m from the nearest
+    other dock and 532 m from the starts, beyond a full battery's leg (90 over
+    the reserve, at 0.5 a metre: 180 m), and ob_30 at wp43 lies 32 m from
+    wp11 and 198 m or more from every other dock.  With ``rate`` the AUVs'
+    consumption rate instead."""
+    m = apply_variant(generate(2, regions=6, robots=6, seed=6), "consumption-0.5")
+    return m.replace(auvs=tuple(dataclasses.replace(a, consumption_rate=rate) for a in m.auvs))
+
+
+def test_a_visit_only_a_dock_out_of_reach_serves_is_definite() -> None:
+    """A full battery at wp11 reaches ob_30, but no walk from a start or from
+    another dock enters wp11's refuel window, so no AUV ever has that battery."""
+    instance = compile_instance(_isolated_dock_mission())
+    group = next(g for g in instance.groups if g.name == "ob_30[image+sample]")
+    diagnosis = diagnose(instance)
+    assert diagnosis.infeasible
+    found = next(f for f in diagnosis.findings if group.index in f.groups)
+    assert found.kind == "unreachable" and found.definite
+    assert "no walk enters the refuel window of wp11" in found.message
+    result = solve(_isolated_dock_mission(), time_limit=2.0, workers=1, seed=0)
+    assert result.status is Status.INFEASIBLE and "wp11" in (result.reason or "")
+
+
+def test_a_dock_a_full_battery_reaches_keeps_its_visits_open() -> None:
+    """At 0.45 a metre a full battery sails the 186 m from wp6 to wp11, so
+    ob_30 is within reach and nothing is proven about it."""
+    instance = compile_instance(_isolated_dock_mission(rate=0.45))
+    group = next(g for g in instance.groups if g.name == "ob_30[image+sample]")
+    assert not unreachable_by_walks(instance, "rexrov1", group)
+    assert not any(group.index in f.groups for f in diagnose(instance).findings)

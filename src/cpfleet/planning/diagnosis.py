@@ -18,7 +18,11 @@ transmissions), so a solver need not run.
 
   (definite under the domain when the distance table is its own metric
   closure, or else when no walk of navigations from the start or a dock gets
-  there with the energy any of its actions needs: :func:`unreachable_by_walks`);
+  there with the energy any of its actions needs: :func:`unreachable_by_walks`,
+  whose docks are those some walk from the start or such a dock enters the
+  refuel window of).  Where some dock lies beyond a full battery's leg from
+  every start and other dock, a visit a full battery reaches from that dock
+  alone is proven out of reach the same way;
 
 * an AUV that has goals only it can do but can neither do them from its start
   nor reach any refuel (the refuel window ``d * rate <= e <= threshold * C``
@@ -702,37 +706,81 @@ def _reachable(
     )
 
 
-def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup) -> bool:
-    """Whether no sequence of domain actions lets ``auv`` start any action of ``group``.
+def _reach_with_refuels(instance: PlanningInstance, auv: str) -> dict[str, Fraction]:
+    """The most energy ``auv`` can have at each waypoint, refuels included.
 
     Every energy an AUV has lies on a walk of navigations from its start (its
     initial energy) or from a dock it refuelled at (at most its capacity: a
     refuel sets the battery to it, and the walk begins after the undock), and
-    only refuels raise it: :func:`battery_reach` from all those origins gives
-    the most energy it can have at each waypoint.  When that lies below the
-    least ``min_energy`` of the group's actions at its waypoint, the AUV never
-    performs any of the group's actions, chains of legs through other
-    waypoints included.  The float margin is given to the AUV, so the test
-    errs towards ``False``.
+    only refuels raise it.  A refuel at dock ``k`` starts from a waypoint
+    ``w`` close to it with ``e >= d(w, k) * rate`` (:func:`_refuel_gaps`),
+    so the docks it can ever refuel at are among the fixpoint of: the docks
+    whose window the reach from the start and the docks so far enters
+    (:func:`battery_reach` from all those origins).  Memoised per AUV.
+    """
+    key = ("reach_with_refuels", auv)
+    reach = instance._memo.get(key)
+    if reach is not None:
+        assert isinstance(reach, dict)
+        return reach
+    mission = instance.mission
+    v = mission.auv(auv)
+    assert v.initial_energy is not None
+    origins = {v.start: to_fraction(v.initial_energy)}
+    reach = _walk_reach(instance, auv, origins)
+    capacity = to_fraction(v.energy_capacity)
+    while True:
+        docks = {
+            dock
+            for gap, _, dock in _refuel_gaps(instance, auv, reach)
+            if gap <= ENERGY_MARGIN and origins.get(dock, Fraction(-1)) < capacity
+        }
+        if not docks:
+            break
+        origins.update(dict.fromkeys(docks, capacity))
+        reach = _walk_reach(instance, auv, origins)
+    instance._memo[key] = reach
+    return reach
+
+
+def _isolated_dock(instance: PlanningInstance, auv: str) -> bool:
+    """Whether some dock ``auv`` may act at lies beyond a full battery's leg
+    (with the navigation reserve) from every AUV start and other dock: where
+    none does, :func:`_reach_with_refuels` finds no dock out of reach on a
+    metric table, so :func:`diagnose` does not search its walks."""
+    mission = instance.mission
+    if mission.asv is None:
+        return False
+    v = mission.auv(auv)
+    reserve = to_fraction(mission.constants.navigation_reserve)
+    reach = max(to_fraction(v.energy_capacity), to_fraction(v.initial_energy or 0)) - reserve
+    docks = [d for d in mission.dock_waypoints if mission.may_act(auv, d)]
+    others = [*docks, *(a.start for a in mission.auvs)]
+    for dock in docks:
+        legs = [
+            instance.nav_energy(auv, u, dock)
+            for u in others
+            if u != dock and instance.can_navigate(auv, u, dock)
+        ]
+        if not legs or min(legs) > reach:
+            return True
+    return False
+
+
+def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup) -> bool:
+    """Whether no sequence of domain actions lets ``auv`` start any action of ``group``.
+
+    :func:`_reach_with_refuels` gives the most energy the AUV can have at each
+    waypoint over every walk of navigations from its start or from a dock it
+    can refuel at.  When that lies below the least ``min_energy`` of the
+    group's actions at its waypoint, the AUV never performs any of the
+    group's actions, chains of legs through other waypoints included.  The
+    float margin is given to the AUV, so the test errs towards ``False``.
     """
     option = instance.option(auv, group.index)
     if option is None or not option.actions:
         return option is None
-    key = ("reach_with_refuels", auv)
-    reach = instance._memo.get(key)
-    if reach is None:
-        mission = instance.mission
-        v = mission.auv(auv)
-        assert v.initial_energy is not None
-        origins = {v.start: to_fraction(v.initial_energy)}
-        if mission.asv is not None:
-            capacity = to_fraction(v.energy_capacity)
-            for w in mission.waypoint_names:
-                dock = instance.refuel_dock(auv, w)
-                if dock is not None:
-                    origins[dock] = max(origins.get(dock, Fraction(0)), capacity)
-        reach = instance._memo[key] = _walk_reach(instance, auv, origins)
-    assert isinstance(reach, dict)
+    reach = _reach_with_refuels(instance, auv)
     # (the waypoint's own reach, not only by a leg, even for an exploration:
     # another AUV's navigation may inspect the point the AUV starts or docks at)
     arrive = reach.get(group.waypoint)
@@ -741,6 +789,21 @@ def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup
     assert isinstance(arrive, Fraction)
     need = min(a.min_energy for a in option.actions)
     return arrive < need - ENERGY_MARGIN
+
+
+def _walks_reason(instance: PlanningInstance, auv: str, group: VisitGroup) -> str:
+    """Why :func:`unreachable_by_walks` holds: the docks the AUV can refuel at."""
+    reach = _reach_with_refuels(instance, auv)
+    mission = instance.mission
+    usable = {dock for gap, _, dock in _refuel_gaps(instance, auv, reach) if gap <= ENERGY_MARGIN}
+    never = [d for d in mission.dock_waypoints if mission.may_act(auv, d) and d not in usable]
+    return (
+        f"{auv} cannot reach {group.name} at {group.waypoint} with the energy its actions need "
+        f"by any walk from its start or from the docks it can refuel at "
+        f"({', '.join(d for d in mission.dock_waypoints if d in usable) or 'none'}; "
+        f"no walk enters the refuel window of "
+        f"{', '.join(never) or 'no other dock'})"
+    )
 
 
 def reachable_waypoints(instance: PlanningInstance, auv: str) -> frozenset[str]:
@@ -814,6 +877,7 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
     stranded = {a.name: stranded_reason(instance, a.name) for a in instance.auvs}
     for_good: dict[str, str | None] = {}  # stranded_for_good of the stranded AUVs that can move
     reach: dict[str, frozenset[str]] = {}
+    isolated: dict[str, bool] = {}  # _isolated_dock, per AUV
     for group in instance.groups:
         candidates = instance.candidates(group.index)
         if not candidates:
@@ -829,6 +893,12 @@ def diagnose(instance: PlanningInstance) -> Diagnosis:
                 causes.append(("no_path", lost))
                 continue
             ok, why = _reachable(instance, auv, group, stranded[auv])
+            if ok and auv not in isolated:
+                isolated[auv] = _isolated_dock(instance, auv)
+            # a full battery reaches it from a dock, but maybe only from a dock
+            # whose refuel window the AUV never enters
+            if ok and isolated[auv] and unreachable_by_walks(instance, auv, group):
+                ok, why = False, _walks_reason(instance, auv, group)
             if ok:
                 break
             if why in stranded.values():
