@@ -706,8 +706,11 @@ def _reachable(
     )
 
 
-def _reach_with_refuels(instance: PlanningInstance, auv: str) -> dict[str, Fraction]:
-    """The most energy ``auv`` can have at each waypoint, refuels included.
+def _reach_with_refuels(
+    instance: PlanningInstance, auv: str
+) -> tuple[dict[str, Fraction], frozenset[str]]:
+    """The most energy ``auv`` can have at each waypoint, refuels included, and
+    the docks whose refuel window that reach enters.
 
     Every energy an AUV has lies on a walk of navigations from its start (its
     initial energy) or from a dock it refuelled at (at most its capacity: a
@@ -719,10 +722,10 @@ def _reach_with_refuels(instance: PlanningInstance, auv: str) -> dict[str, Fract
     (:func:`battery_reach` from all those origins).  Memoised per AUV.
     """
     key = ("reach_with_refuels", auv)
-    reach = instance._memo.get(key)
-    if reach is not None:
-        assert isinstance(reach, dict)
-        return reach
+    cached = instance._memo.get(key)
+    if cached is not None:
+        assert isinstance(cached, tuple)
+        return cached
     mission = instance.mission
     v = mission.auv(auv)
     assert v.initial_energy is not None
@@ -730,17 +733,15 @@ def _reach_with_refuels(instance: PlanningInstance, auv: str) -> dict[str, Fract
     reach = _walk_reach(instance, auv, origins)
     capacity = to_fraction(v.energy_capacity)
     while True:
-        docks = {
-            dock
-            for gap, _, dock in _refuel_gaps(instance, auv, reach)
-            if gap <= ENERGY_MARGIN and origins.get(dock, Fraction(-1)) < capacity
-        }
+        usable = {d for gap, _, d in _refuel_gaps(instance, auv, reach) if gap <= ENERGY_MARGIN}
+        docks = {d for d in usable if origins.get(d, Fraction(-1)) < capacity}
         if not docks:
             break
         origins.update(dict.fromkeys(docks, capacity))
         reach = _walk_reach(instance, auv, origins)
-    instance._memo[key] = reach
-    return reach
+    out = (reach, frozenset(usable))
+    instance._memo[key] = out
+    return out
 
 
 def _isolated_dock(instance: PlanningInstance, auv: str) -> bool:
@@ -780,7 +781,7 @@ def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup
     option = instance.option(auv, group.index)
     if option is None or not option.actions:
         return option is None
-    reach = _reach_with_refuels(instance, auv)
+    reach, _ = _reach_with_refuels(instance, auv)
     # (the waypoint's own reach, not only by a leg, even for an exploration:
     # another AUV's navigation may inspect the point the AUV starts or docks at)
     arrive = reach.get(group.waypoint)
@@ -793,9 +794,8 @@ def unreachable_by_walks(instance: PlanningInstance, auv: str, group: VisitGroup
 
 def _walks_reason(instance: PlanningInstance, auv: str, group: VisitGroup) -> str:
     """Why :func:`unreachable_by_walks` holds: the docks the AUV can refuel at."""
-    reach = _reach_with_refuels(instance, auv)
+    _, usable = _reach_with_refuels(instance, auv)
     mission = instance.mission
-    usable = {dock for gap, _, dock in _refuel_gaps(instance, auv, reach) if gap <= ENERGY_MARGIN}
     never = [d for d in mission.dock_waypoints if mission.may_act(auv, d) and d not in usable]
     return (
         f"{auv} cannot reach {group.name} at {group.waypoint} with the energy its actions need "
